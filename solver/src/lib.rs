@@ -1,0 +1,16 @@
+//! `spindle-solver`: a variable-order (1–5), variable-step BDF integrator for
+//! linearly implicit systems `M·y′ = f(t, y)` with constant, possibly singular `M`
+//! (ODEs and index-1 DAEs).
+//!
+//! The crate knows nothing of blocks, netlists or FMUs: it sees only a [`DaeSystem`].
+//! See `solver/README.md` for the method, the test problems and the benchmark table.
+
+pub mod error;
+pub mod options;
+pub mod stats;
+pub mod system;
+
+pub use error::{SolverError, SolverErrorKind};
+pub use options::{LinearSolverChoice, Options, Tolerance};
+pub use stats::Stats;
+pub use system::{DaeSystem, JacobianSink, MassMatrix, SparsityPattern};

@@ -1,0 +1,88 @@
+//! The `spindle` command line. One file per subcommand; each defines its clap `Args`
+//! and a `run` returning [`CliError`], mapped to the exit status in `main.rs`.
+
+use std::fmt;
+
+use clap::{Parser, Subcommand};
+
+pub mod blocks;
+pub mod campbell;
+pub mod check;
+pub mod export;
+pub mod linearize;
+pub mod response;
+pub mod simulate;
+
+/// Spindle: simulate flywheel machinery built from causal blocks, analyse it, export FMUs.
+#[derive(Parser, Debug)]
+#[command(name = "spindle", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Simulate a model and write its results as CSV (and optionally a plot).
+    Simulate(simulate::SimulateArgs),
+    /// Parse and elaborate a model; list blocks, parameters, I/O, states and loops.
+    Check(check::CheckArgs),
+    /// List the library's blocks.
+    Blocks(blocks::BlocksArgs),
+    /// Document one library block: ports, parameters, units, defaults.
+    Doc(blocks::DocArgs),
+    /// Linearise a model at its initial operating point and write A, B, C, D.
+    Linearize(linearize::LinearizeArgs),
+    /// Campbell diagram and critical speeds over a speed sweep.
+    Campbell(campbell::CampbellArgs),
+    /// Steady-state synchronous (unbalance) response over a speed sweep.
+    Response(response::ResponseArgs),
+    /// Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU.
+    Export(export::ExportArgs),
+}
+
+/// A failed command: model errors exit with 1, usage errors with 2.
+#[derive(Debug)]
+pub enum CliError {
+    /// The model (or its results) is wrong: diagnostics, solver failure, I/O.
+    Model(String),
+    /// The command line itself is wrong (bad option value, missing file argument…).
+    Usage(String),
+}
+
+impl CliError {
+    pub fn exit_code(&self) -> i32 {
+        match self {
+            CliError::Model(_) => 1,
+            CliError::Usage(_) => 2,
+        }
+    }
+}
+
+impl fmt::Display for CliError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            CliError::Model(m) | CliError::Usage(m) => f.write_str(m),
+        }
+    }
+}
+
+impl From<crate::model::Diagnostics> for CliError {
+    fn from(d: crate::model::Diagnostics) -> Self {
+        CliError::Model(d.to_string())
+    }
+}
+
+/// Runs one parsed command.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Simulate(a) => simulate::run(a),
+        Command::Check(a) => check::run(a),
+        Command::Blocks(a) => blocks::run_blocks(a),
+        Command::Doc(a) => blocks::run_doc(a),
+        Command::Linearize(a) => linearize::run(a),
+        Command::Campbell(a) => campbell::run(a),
+        Command::Response(a) => response::run(a),
+        Command::Export(a) => export::run(a),
+    }
+}

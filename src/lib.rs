@@ -1,0 +1,9 @@
+//! `spindle`: the netlist language, model loading, analyses, the command line and the
+//! generic FMU runtime (this library is also built as the cdylib that every exported
+//! FMU carries as `binaries/linux64/<modelIdentifier>.so`).
+
+pub mod analysis;
+pub mod cli;
+pub mod fmu;
+pub mod lang;
+pub mod model;
