@@ -1,0 +1,168 @@
+//! The syntax tree of a model file. Every node keeps its [`Span`] for diagnostics.
+
+use super::source::Span;
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Ident {
+    pub name: String,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct FileAst {
+    pub models: Vec<ModelDef>,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelDef {
+    pub name: Ident,
+    pub description: String,
+    pub elements: Vec<Element>,
+    pub equations: Vec<Equation>,
+    /// `annotation(experiment(StartTime = …, …))`: the named arguments.
+    pub experiment: Vec<Modifier>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamType {
+    Real,
+    Integer,
+    Boolean,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Element {
+    Parameter(ParamDecl),
+    Component(ComponentDecl),
+    Io(IoDecl),
+}
+
+/// `parameter Real name[dims](attrs) = value "description";`
+#[derive(Clone, Debug, PartialEq)]
+pub struct ParamDecl {
+    pub ty: ParamType,
+    pub name: Ident,
+    pub dims: Vec<Expr>,
+    /// Attributes such as `unit = "kg"`.
+    pub attrs: Vec<Modifier>,
+    pub value: Option<Expr>,
+    pub description: String,
+    pub span: Span,
+}
+
+/// `Library.Block name[dims](mods) "description";`
+#[derive(Clone, Debug, PartialEq)]
+pub struct ComponentDecl {
+    pub type_name: Ident,
+    pub name: Ident,
+    pub dims: Vec<Expr>,
+    pub mods: Vec<Modifier>,
+    pub description: String,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Input,
+    Output,
+}
+
+/// `input Real u[dims](attrs) "description";`
+#[derive(Clone, Debug, PartialEq)]
+pub struct IoDecl {
+    pub dir: Direction,
+    pub name: Ident,
+    pub dims: Vec<Expr>,
+    pub attrs: Vec<Modifier>,
+    pub description: String,
+    pub span: Span,
+}
+
+/// `each name = value` in a modifier list (also used for attributes and annotation
+/// arguments).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Modifier {
+    pub each: bool,
+    pub name: Ident,
+    pub value: Expr,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum Equation {
+    Connect {
+        a: CompRef,
+        b: CompRef,
+        span: Span,
+    },
+    For {
+        var: Ident,
+        range: Expr,
+        body: Vec<Equation>,
+        span: Span,
+    },
+}
+
+/// One part of a component reference: `name[subscripts]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefPart {
+    pub name: Ident,
+    pub subs: Vec<Expr>,
+}
+
+/// `a[i].y[2]`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompRef {
+    pub parts: Vec<RefPart>,
+    pub span: Span,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BinOp {
+    Add,
+    Sub,
+    Mul,
+    Div,
+    Pow,
+    Lt,
+    Le,
+    Gt,
+    Ge,
+    Eq,
+    Ne,
+    And,
+    Or,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UnOp {
+    Neg,
+    Plus,
+    Not,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub struct Expr {
+    pub kind: ExprKind,
+    pub span: Span,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+pub enum ExprKind {
+    Number(f64),
+    Bool(bool),
+    Str(String),
+    Name(String),
+    Index(Box<Expr>, Vec<Expr>),
+    Call(Ident, Vec<Expr>),
+    Unary(UnOp, Box<Expr>),
+    Binary(BinOp, Box<Expr>, Box<Expr>),
+    /// `{a, b, c}`
+    Array(Vec<Expr>),
+    /// `[a, b; c, d]` (rows)
+    Matrix(Vec<Vec<Expr>>),
+    /// `start : step : stop` (step optional)
+    Range(Box<Expr>, Option<Box<Expr>>, Box<Expr>),
+    If(Box<Expr>, Box<Expr>, Box<Expr>),
+}
