@@ -1,6 +1,13 @@
-//! rotors blocks.
+//! Rotor blocks: rigid and flexible rotors with gyroscopic coupling and unbalance.
 
 use crate::block::BlockType;
 
+pub mod rigid_rotor4;
+
+#[cfg(test)]
+pub(crate) mod test_support;
+
+pub use rigid_rotor4::RigidRotor4;
+
 /// The block types of this domain, for the library registry.
-pub const TYPES: &[BlockType] = &[];
+pub const TYPES: &[BlockType] = &[rigid_rotor4::TYPE];
