@@ -1,1 +1,38 @@
 //! `spindle-fmi`: the FMI 2.0 file format and C ABI, knowing nothing of the physics.
+//!
+//! - [`types`]: the C types of `fmi2TypesPlatform.h` / `fmi2FunctionTypes.h` and the list
+//!   of the 34 Co-Simulation entry points;
+//! - [`description`]: `modelDescription.xml` — data model, writer, reader, and the
+//!   standard's consistency rules (`InitialUnknowns`, start values, units…);
+//! - [`archive`]: the FMU zip archive;
+//! - [`uri`]: the `fmuResourceLocation` URI ↔ local path;
+//! - [`import`]: loading an FMU's binary (libloading) and driving an instance.
+
+pub mod archive;
+pub mod description;
+pub mod import;
+pub mod types;
+pub mod uri;
+
+pub use description::ModelDescription;
+pub use types::FMI2_CS_FUNCTIONS;
+
+/// The FMI platform folder of binaries for this build (`binaries/<PLATFORM>/`).
+pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {
+    "linux64"
+} else if cfg!(all(target_os = "windows", target_pointer_width = "64")) {
+    "win64"
+} else if cfg!(target_os = "macos") {
+    "darwin64"
+} else {
+    "linux32"
+};
+
+/// File extension of the FMU binary on this platform.
+pub const LIB_EXTENSION: &str = if cfg!(target_os = "windows") {
+    "dll"
+} else if cfg!(target_os = "macos") {
+    "dylib"
+} else {
+    "so"
+};

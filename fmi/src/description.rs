@@ -1,0 +1,1032 @@
+//! `modelDescription.xml` of FMI 2.0: a data model, a writer (quick-xml) and a reader.
+//!
+//! Only what a Co-Simulation FMU needs is modelled: `CoSimulation`, `UnitDefinitions`,
+//! `LogCategories`, `DefaultExperiment`, `ModelVariables` (Real, Integer, Boolean,
+//! String) and `ModelStructure` (`Outputs`, `Derivatives`, `InitialUnknowns`).
+//! [`ModelDescription::check`] applies the standard's consistency rules so that an
+//! exporter finds its own mistakes before an importer does.
+
+use std::collections::{BTreeSet, HashMap, HashSet};
+use std::fmt;
+use std::io::Cursor;
+
+use quick_xml::events::{BytesDecl, BytesStart, Event};
+use quick_xml::{Reader, Writer};
+
+/// `causality` of a scalar variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Causality {
+    Parameter,
+    CalculatedParameter,
+    Input,
+    Output,
+    Local,
+    Independent,
+}
+
+/// `variability` of a scalar variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Variability {
+    Constant,
+    Fixed,
+    Tunable,
+    Discrete,
+    Continuous,
+}
+
+/// `initial` of a scalar variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Initial {
+    Exact,
+    Approx,
+    Calculated,
+}
+
+macro_rules! str_enum {
+    ($t:ty { $($v:ident => $s:literal),* $(,)? }) => {
+        impl $t {
+            pub fn as_str(self) -> &'static str {
+                match self { $(Self::$v => $s),* }
+            }
+            pub fn parse(s: &str) -> Option<Self> {
+                match s { $($s => Some(Self::$v),)* _ => None }
+            }
+        }
+        impl fmt::Display for $t {
+            fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    };
+}
+
+str_enum!(Causality {
+    Parameter => "parameter",
+    CalculatedParameter => "calculatedParameter",
+    Input => "input",
+    Output => "output",
+    Local => "local",
+    Independent => "independent",
+});
+str_enum!(Variability {
+    Constant => "constant",
+    Fixed => "fixed",
+    Tunable => "tunable",
+    Discrete => "discrete",
+    Continuous => "continuous",
+});
+str_enum!(Initial {
+    Exact => "exact",
+    Approx => "approx",
+    Calculated => "calculated",
+});
+
+/// The type element of a scalar variable, with its type-specific attributes.
+#[derive(Clone, Debug, PartialEq)]
+pub enum VariableType {
+    Real {
+        unit: Option<String>,
+        start: Option<f64>,
+        /// 1-based index of the state this variable is the derivative of.
+        derivative: Option<usize>,
+    },
+    Integer {
+        start: Option<i32>,
+    },
+    Boolean {
+        start: Option<bool>,
+    },
+    String {
+        start: Option<String>,
+    },
+}
+
+impl VariableType {
+    pub fn type_name(&self) -> &'static str {
+        match self {
+            VariableType::Real { .. } => "Real",
+            VariableType::Integer { .. } => "Integer",
+            VariableType::Boolean { .. } => "Boolean",
+            VariableType::String { .. } => "String",
+        }
+    }
+    fn has_start(&self) -> bool {
+        match self {
+            VariableType::Real { start, .. } => start.is_some(),
+            VariableType::Integer { start } => start.is_some(),
+            VariableType::Boolean { start } => start.is_some(),
+            VariableType::String { start } => start.is_some(),
+        }
+    }
+}
+
+/// One `ScalarVariable`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScalarVariable {
+    pub name: String,
+    pub value_reference: u32,
+    pub description: Option<String>,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Option<Initial>,
+    pub ty: VariableType,
+}
+
+/// The `CoSimulation` element: model identifier and capability flags.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoSimulation {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub can_handle_variable_communication_step_size: bool,
+    pub can_interpolate_inputs: bool,
+    pub max_output_derivative_order: u32,
+    pub can_run_asynchronuously: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl CoSimulation {
+    /// All flags false (the standard's defaults).
+    pub fn new(model_identifier: &str) -> Self {
+        Self {
+            model_identifier: model_identifier.into(),
+            needs_execution_tool: false,
+            can_handle_variable_communication_step_size: false,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_run_asynchronuously: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: false,
+            can_get_and_set_fmu_state: false,
+            can_serialize_fmu_state: false,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
+/// Exponents of the SI base units in the order of the FMI `BaseUnit` attributes.
+pub const BASE_UNIT_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
+
+/// One `Unit` of `UnitDefinitions`: `value_SI = factor * value + offset`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct UnitDefinition {
+    pub name: String,
+    /// Exponents of kg, m, s, A, K, mol, cd, rad.
+    pub base: [i32; 8],
+    pub factor: f64,
+    pub offset: f64,
+}
+
+/// `DefaultExperiment`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DefaultExperiment {
+    pub start_time: Option<f64>,
+    pub stop_time: Option<f64>,
+    pub tolerance: Option<f64>,
+    pub step_size: Option<f64>,
+}
+
+/// One `Unknown` of `ModelStructure`; `index` is 1-based into `ModelVariables`.
+/// `dependencies: None` means "depends on all knowns" (the attribute is absent).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unknown {
+    pub index: usize,
+    pub dependencies: Option<Vec<usize>>,
+    pub dependencies_kind: Option<Vec<String>>,
+}
+
+impl Unknown {
+    pub fn new(index: usize) -> Self {
+        Self {
+            index,
+            dependencies: None,
+            dependencies_kind: None,
+        }
+    }
+}
+
+/// The whole `fmiModelDescription`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelDescription {
+    pub fmi_version: String,
+    pub model_name: String,
+    pub guid: String,
+    pub description: Option<String>,
+    pub author: Option<String>,
+    pub version: Option<String>,
+    pub generation_tool: Option<String>,
+    pub generation_date_and_time: Option<String>,
+    pub variable_naming_convention: String,
+    pub number_of_event_indicators: usize,
+    pub co_simulation: Option<CoSimulation>,
+    pub unit_definitions: Vec<UnitDefinition>,
+    /// (name, description)
+    pub log_categories: Vec<(String, String)>,
+    pub default_experiment: Option<DefaultExperiment>,
+    pub variables: Vec<ScalarVariable>,
+    pub outputs: Vec<Unknown>,
+    pub derivatives: Vec<Unknown>,
+    pub initial_unknowns: Vec<Unknown>,
+}
+
+/// A malformed or unreadable `modelDescription.xml`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct XmlError(pub String);
+
+impl fmt::Display for XmlError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "modelDescription.xml: {}", self.0)
+    }
+}
+
+impl std::error::Error for XmlError {}
+
+/// Formats a real so that it reads back bit for bit and is a valid `xs:double`.
+pub fn format_real(v: f64) -> String {
+    if v.is_nan() {
+        "NaN".into()
+    } else if v == f64::INFINITY {
+        "INF".into()
+    } else if v == f64::NEG_INFINITY {
+        "-INF".into()
+    } else if v == 0.0 || (1e-4..1e15).contains(&v.abs()) {
+        format!("{v:?}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+fn parse_real(s: &str) -> Result<f64, XmlError> {
+    match s.trim() {
+        "INF" => Ok(f64::INFINITY),
+        "-INF" => Ok(f64::NEG_INFINITY),
+        "NaN" => Ok(f64::NAN),
+        t => t
+            .parse()
+            .map_err(|_| XmlError(format!("`{s}` is not a real number"))),
+    }
+}
+
+fn b(v: bool) -> &'static str {
+    if v {
+        "true"
+    } else {
+        "false"
+    }
+}
+
+fn parse_bool(s: &str) -> Result<bool, XmlError> {
+    match s.trim() {
+        "true" | "1" => Ok(true),
+        "false" | "0" => Ok(false),
+        _ => Err(XmlError(format!("`{s}` is not a boolean"))),
+    }
+}
+
+fn join_indices(v: &[usize]) -> String {
+    v.iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+impl ModelDescription {
+    /// An empty FMI 2.0 description with structured naming.
+    pub fn new(model_name: &str, guid: &str) -> Self {
+        Self {
+            fmi_version: "2.0".into(),
+            model_name: model_name.into(),
+            guid: guid.into(),
+            description: None,
+            author: None,
+            version: None,
+            generation_tool: None,
+            generation_date_and_time: None,
+            variable_naming_convention: "structured".into(),
+            number_of_event_indicators: 0,
+            co_simulation: None,
+            unit_definitions: Vec::new(),
+            log_categories: Vec::new(),
+            default_experiment: None,
+            variables: Vec::new(),
+            outputs: Vec::new(),
+            derivatives: Vec::new(),
+            initial_unknowns: Vec::new(),
+        }
+    }
+
+    /// The 1-based index of a variable by name.
+    pub fn index_of(&self, name: &str) -> Option<usize> {
+        self.variables
+            .iter()
+            .position(|v| v.name == name)
+            .map(|i| i + 1)
+    }
+
+    pub fn variable(&self, name: &str) -> Option<&ScalarVariable> {
+        self.variables.iter().find(|v| v.name == name)
+    }
+
+    /// The `InitialUnknowns` the standard requires (section 2.2.8): outputs with
+    /// `initial` approx or calculated, calculated parameters, and the states and
+    /// derivatives of `Derivatives` with `initial` approx or calculated — sorted by index.
+    pub fn required_initial_unknowns(&self) -> Vec<usize> {
+        let mut set = BTreeSet::new();
+        for (i, v) in self.variables.iter().enumerate() {
+            let init = v
+                .initial
+                .or_else(|| default_initial(v.causality, v.variability));
+            let approx_or_calc = matches!(init, Some(Initial::Approx | Initial::Calculated));
+            if (v.causality == Causality::Output && approx_or_calc)
+                || v.causality == Causality::CalculatedParameter
+            {
+                set.insert(i + 1);
+            }
+        }
+        for d in &self.derivatives {
+            let der = &self.variables[d.index - 1];
+            let mut both = vec![d.index];
+            if let VariableType::Real {
+                derivative: Some(s),
+                ..
+            } = der.ty
+            {
+                both.push(s);
+            }
+            for k in both {
+                let v = &self.variables[k - 1];
+                let init = v
+                    .initial
+                    .or_else(|| default_initial(v.causality, v.variability));
+                if matches!(init, Some(Initial::Approx | Initial::Calculated)) {
+                    set.insert(k);
+                }
+            }
+        }
+        set.into_iter().collect()
+    }
+
+    /// Fills `outputs` (every output, no dependency information: "depends on all") and
+    /// `initial_unknowns` from the variables, following the standard's rules.
+    pub fn fill_model_structure(&mut self) {
+        self.outputs = self
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, _)| Unknown::new(i + 1))
+            .collect();
+        self.initial_unknowns = self
+            .required_initial_unknowns()
+            .into_iter()
+            .map(Unknown::new)
+            .collect();
+    }
+
+    /// The standard's consistency rules that importers check: unique names, unique
+    /// value references per type, legal causality/variability/initial combinations,
+    /// start values where required and absent where forbidden, units defined,
+    /// `Outputs` complete, `InitialUnknowns` exactly the required set. Empty = valid.
+    pub fn check(&self) -> Vec<String> {
+        let mut problems = Vec::new();
+        if self.fmi_version != "2.0" {
+            problems.push(format!("fmiVersion is {:?}, not \"2.0\"", self.fmi_version));
+        }
+        let mut names = HashSet::new();
+        let mut vrs: HashMap<(&str, u32), &str> = HashMap::new();
+        let units: HashSet<&str> = self
+            .unit_definitions
+            .iter()
+            .map(|u| u.name.as_str())
+            .collect();
+        for v in &self.variables {
+            if !names.insert(v.name.as_str()) {
+                problems.push(format!("variable name {:?} is not unique", v.name));
+            }
+            if self.variable_naming_convention == "structured" && !is_structured_name(&v.name) {
+                problems.push(format!("{:?} is not a legal structured name", v.name));
+            }
+            if let Some(other) = vrs.insert((v.ty.type_name(), v.value_reference), &v.name) {
+                problems.push(format!(
+                    "{} variables {:?} and {:?} share value reference {}",
+                    v.ty.type_name(),
+                    other,
+                    v.name,
+                    v.value_reference
+                ));
+            }
+            let init = v
+                .initial
+                .or_else(|| default_initial(v.causality, v.variability));
+            if !legal_combination(v.causality, v.variability, init) {
+                problems.push(format!(
+                    "{:?}: causality={} variability={} initial={:?} is not allowed",
+                    v.name, v.causality, v.variability, init
+                ));
+            }
+            let needs_start = matches!(init, Some(Initial::Exact | Initial::Approx))
+                || v.causality == Causality::Input;
+            if needs_start && !v.ty.has_start() {
+                problems.push(format!("{:?} needs a start value", v.name));
+            }
+            if init == Some(Initial::Calculated) && v.ty.has_start() {
+                problems.push(format!("{:?} is calculated but has a start value", v.name));
+            }
+            if let VariableType::Real {
+                unit: Some(u),
+                derivative,
+                ..
+            } = &v.ty
+            {
+                if !units.contains(u.as_str()) {
+                    problems.push(format!("unit {u:?} of {:?} is not defined", v.name));
+                }
+                if let Some(d) = derivative {
+                    if *d == 0 || *d > self.variables.len() {
+                        problems.push(format!("{:?}: derivative index {d} out of range", v.name));
+                    }
+                }
+            }
+        }
+        let n = self.variables.len();
+        for (list, what) in [
+            (&self.outputs, "Outputs"),
+            (&self.derivatives, "Derivatives"),
+            (&self.initial_unknowns, "InitialUnknowns"),
+        ] {
+            for u in list.iter() {
+                if u.index == 0 || u.index > n {
+                    problems.push(format!("{what}: index {} out of range", u.index));
+                }
+                if let Some(d) = &u.dependencies {
+                    if d.iter().any(|&i| i == 0 || i > n) {
+                        problems.push(format!(
+                            "{what}: a dependency of {} is out of range",
+                            u.index
+                        ));
+                    }
+                    if let Some(k) = &u.dependencies_kind {
+                        if k.len() != d.len() {
+                            problems.push(format!(
+                                "{what}: dependencies and dependenciesKind of {} differ in length",
+                                u.index
+                            ));
+                        }
+                    }
+                } else if u.dependencies_kind.is_some() {
+                    problems.push(format!("{what}: dependenciesKind without dependencies"));
+                }
+            }
+            if list.windows(2).any(|w| w[0].index >= w[1].index) {
+                problems.push(format!("{what} must be sorted by index without repeats"));
+            }
+        }
+        if problems.iter().any(|p| p.contains("out of range")) {
+            return problems;
+        }
+        let expected_outputs: Vec<usize> = self
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| v.causality == Causality::Output)
+            .map(|(i, _)| i + 1)
+            .collect();
+        let outputs: Vec<usize> = self.outputs.iter().map(|u| u.index).collect();
+        if outputs != expected_outputs {
+            problems.push(format!(
+                "Outputs lists {outputs:?}, expected every output variable {expected_outputs:?}"
+            ));
+        }
+        let expected = self.required_initial_unknowns();
+        let actual: Vec<usize> = self.initial_unknowns.iter().map(|u| u.index).collect();
+        if actual != expected {
+            problems.push(format!(
+                "InitialUnknowns lists {actual:?}, expected {expected:?}"
+            ));
+        }
+        problems
+    }
+
+    /// Writes the XML document (UTF-8, indented).
+    pub fn to_xml(&self) -> String {
+        let mut w = Writer::new_with_indent(Cursor::new(Vec::new()), b' ', 2);
+        self.write(&mut w)
+            .expect("writing XML into memory cannot fail");
+        String::from_utf8(w.into_inner().into_inner()).expect("quick-xml writes UTF-8")
+    }
+
+    fn write(&self, w: &mut Writer<Cursor<Vec<u8>>>) -> std::io::Result<()> {
+        w.write_event(Event::Decl(BytesDecl::new("1.0", Some("UTF-8"), None)))?;
+        let mut root = BytesStart::new("fmiModelDescription");
+        root.push_attribute(("fmiVersion", self.fmi_version.as_str()));
+        root.push_attribute(("modelName", self.model_name.as_str()));
+        root.push_attribute(("guid", self.guid.as_str()));
+        let opt = [
+            ("description", &self.description),
+            ("author", &self.author),
+            ("version", &self.version),
+            ("generationTool", &self.generation_tool),
+            ("generationDateAndTime", &self.generation_date_and_time),
+        ];
+        for (k, v) in opt {
+            if let Some(v) = v {
+                root.push_attribute((k, v.as_str()));
+            }
+        }
+        root.push_attribute((
+            "variableNamingConvention",
+            self.variable_naming_convention.as_str(),
+        ));
+        let nei = self.number_of_event_indicators.to_string();
+        root.push_attribute(("numberOfEventIndicators", nei.as_str()));
+        w.write_event(Event::Start(root))?;
+
+        if let Some(cs) = &self.co_simulation {
+            let mut e = BytesStart::new("CoSimulation");
+            e.push_attribute(("modelIdentifier", cs.model_identifier.as_str()));
+            e.push_attribute(("needsExecutionTool", b(cs.needs_execution_tool)));
+            e.push_attribute((
+                "canHandleVariableCommunicationStepSize",
+                b(cs.can_handle_variable_communication_step_size),
+            ));
+            e.push_attribute(("canInterpolateInputs", b(cs.can_interpolate_inputs)));
+            let mo = cs.max_output_derivative_order.to_string();
+            e.push_attribute(("maxOutputDerivativeOrder", mo.as_str()));
+            e.push_attribute(("canRunAsynchronuously", b(cs.can_run_asynchronuously)));
+            e.push_attribute((
+                "canBeInstantiatedOnlyOncePerProcess",
+                b(cs.can_be_instantiated_only_once_per_process),
+            ));
+            e.push_attribute((
+                "canNotUseMemoryManagementFunctions",
+                b(cs.can_not_use_memory_management_functions),
+            ));
+            e.push_attribute(("canGetAndSetFMUstate", b(cs.can_get_and_set_fmu_state)));
+            e.push_attribute(("canSerializeFMUstate", b(cs.can_serialize_fmu_state)));
+            e.push_attribute((
+                "providesDirectionalDerivative",
+                b(cs.provides_directional_derivative),
+            ));
+            w.write_event(Event::Empty(e))?;
+        }
+
+        if !self.unit_definitions.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("UnitDefinitions")))?;
+            for u in &self.unit_definitions {
+                let mut e = BytesStart::new("Unit");
+                e.push_attribute(("name", u.name.as_str()));
+                w.write_event(Event::Start(e))?;
+                let mut bu = BytesStart::new("BaseUnit");
+                let exps: Vec<String> = u.base.iter().map(|x| x.to_string()).collect();
+                for (name, (x, s)) in BASE_UNIT_NAMES.iter().zip(u.base.iter().zip(&exps)) {
+                    if *x != 0 {
+                        bu.push_attribute((*name, s.as_str()));
+                    }
+                }
+                let f = format_real(u.factor);
+                let o = format_real(u.offset);
+                if u.factor != 1.0 {
+                    bu.push_attribute(("factor", f.as_str()));
+                }
+                if u.offset != 0.0 {
+                    bu.push_attribute(("offset", o.as_str()));
+                }
+                w.write_event(Event::Empty(bu))?;
+                w.write_event(Event::End(quick_xml::events::BytesEnd::new("Unit")))?;
+            }
+            w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+                "UnitDefinitions",
+            )))?;
+        }
+
+        if !self.log_categories.is_empty() {
+            w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
+            for (name, desc) in &self.log_categories {
+                let mut e = BytesStart::new("Category");
+                e.push_attribute(("name", name.as_str()));
+                e.push_attribute(("description", desc.as_str()));
+                w.write_event(Event::Empty(e))?;
+            }
+            w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+                "LogCategories",
+            )))?;
+        }
+
+        if let Some(de) = &self.default_experiment {
+            let mut e = BytesStart::new("DefaultExperiment");
+            let vals = [
+                ("startTime", de.start_time),
+                ("stopTime", de.stop_time),
+                ("tolerance", de.tolerance),
+                ("stepSize", de.step_size),
+            ];
+            let strs: Vec<(&str, String)> = vals
+                .iter()
+                .filter_map(|(k, v)| v.map(|v| (*k, format_real(v))))
+                .collect();
+            for (k, v) in &strs {
+                e.push_attribute((*k, v.as_str()));
+            }
+            w.write_event(Event::Empty(e))?;
+        }
+
+        w.write_event(Event::Start(BytesStart::new("ModelVariables")))?;
+        for v in &self.variables {
+            let mut e = BytesStart::new("ScalarVariable");
+            e.push_attribute(("name", v.name.as_str()));
+            let vr = v.value_reference.to_string();
+            e.push_attribute(("valueReference", vr.as_str()));
+            if let Some(d) = &v.description {
+                e.push_attribute(("description", d.as_str()));
+            }
+            e.push_attribute(("causality", v.causality.as_str()));
+            e.push_attribute(("variability", v.variability.as_str()));
+            if let Some(i) = v.initial {
+                e.push_attribute(("initial", i.as_str()));
+            }
+            w.write_event(Event::Start(e))?;
+            let mut t = BytesStart::new(v.ty.type_name());
+            match &v.ty {
+                VariableType::Real {
+                    unit,
+                    start,
+                    derivative,
+                } => {
+                    if let Some(u) = unit {
+                        t.push_attribute(("unit", u.as_str()));
+                    }
+                    if let Some(s) = start {
+                        t.push_attribute(("start", format_real(*s).as_str()));
+                    }
+                    if let Some(d) = derivative {
+                        t.push_attribute(("derivative", d.to_string().as_str()));
+                    }
+                }
+                VariableType::Integer { start } => {
+                    if let Some(s) = start {
+                        t.push_attribute(("start", s.to_string().as_str()));
+                    }
+                }
+                VariableType::Boolean { start } => {
+                    if let Some(s) = start {
+                        t.push_attribute(("start", b(*s)));
+                    }
+                }
+                VariableType::String { start } => {
+                    if let Some(s) = start {
+                        t.push_attribute(("start", s.as_str()));
+                    }
+                }
+            }
+            w.write_event(Event::Empty(t))?;
+            w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+                "ScalarVariable",
+            )))?;
+        }
+        w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+            "ModelVariables",
+        )))?;
+
+        w.write_event(Event::Start(BytesStart::new("ModelStructure")))?;
+        for (list, tag) in [
+            (&self.outputs, "Outputs"),
+            (&self.derivatives, "Derivatives"),
+            (&self.initial_unknowns, "InitialUnknowns"),
+        ] {
+            if list.is_empty() {
+                continue;
+            }
+            w.write_event(Event::Start(BytesStart::new(tag)))?;
+            for u in list.iter() {
+                let mut e = BytesStart::new("Unknown");
+                e.push_attribute(("index", u.index.to_string().as_str()));
+                if let Some(d) = &u.dependencies {
+                    e.push_attribute(("dependencies", join_indices(d).as_str()));
+                }
+                if let Some(k) = &u.dependencies_kind {
+                    e.push_attribute(("dependenciesKind", k.join(" ").as_str()));
+                }
+                w.write_event(Event::Empty(e))?;
+            }
+            w.write_event(Event::End(quick_xml::events::BytesEnd::new(tag)))?;
+        }
+        w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+            "ModelStructure",
+        )))?;
+        w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+            "fmiModelDescription",
+        )))?;
+        Ok(())
+    }
+
+    /// Reads a `modelDescription.xml` (FMI 2.0).
+    pub fn from_xml(text: &str) -> Result<Self, XmlError> {
+        let mut reader = Reader::from_str(text);
+        reader.config_mut().trim_text(true);
+        let mut md = ModelDescription::new("", "");
+        let mut seen_root = false;
+        let mut stack: Vec<String> = Vec::new();
+        let mut current: Option<ScalarVariable> = None;
+        let mut current_unit: Option<UnitDefinition> = None;
+        loop {
+            let ev = reader
+                .read_event()
+                .map_err(|e| XmlError(format!("at byte {}: {e}", reader.buffer_position())))?;
+            let (e, empty) = match ev {
+                Event::Start(e) => (e, false),
+                Event::Empty(e) => (e, true),
+                Event::End(_) => {
+                    let tag = stack.pop().unwrap_or_default();
+                    match tag.as_str() {
+                        "ScalarVariable" => {
+                            if let Some(v) = current.take() {
+                                md.variables.push(v);
+                            }
+                        }
+                        "Unit" => {
+                            if let Some(u) = current_unit.take() {
+                                md.unit_definitions.push(u);
+                            }
+                        }
+                        _ => {}
+                    }
+                    continue;
+                }
+                Event::Eof => break,
+                _ => continue,
+            };
+            let tag: String = AsRef::<str>::as_ref(&e.name()).to_string();
+            let mut attrs = HashMap::new();
+            for a in e.attributes() {
+                let a = a.map_err(|x| XmlError(format!("bad attribute in <{tag}>: {x}")))?;
+                let k: String = AsRef::<str>::as_ref(&a.key).to_string();
+                let v = a
+                    .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                    .map_err(|x| XmlError(format!("bad attribute value in <{tag}>: {x}")))?
+                    .into_owned();
+                attrs.insert(k, v);
+            }
+            let get = |k: &str| attrs.get(k).cloned();
+            let req = |k: &str| {
+                attrs
+                    .get(k)
+                    .cloned()
+                    .ok_or_else(|| XmlError(format!("<{tag}> lacks the attribute {k}")))
+            };
+            let flag = |k: &str| -> Result<bool, XmlError> {
+                attrs.get(k).map(|v| parse_bool(v)).unwrap_or(Ok(false))
+            };
+            let parent = stack.last().map(String::as_str).unwrap_or("");
+            match (parent, tag.as_str()) {
+                ("", "fmiModelDescription") => {
+                    seen_root = true;
+                    md.fmi_version = req("fmiVersion")?;
+                    md.model_name = req("modelName")?;
+                    md.guid = req("guid")?;
+                    md.description = get("description");
+                    md.author = get("author");
+                    md.version = get("version");
+                    md.generation_tool = get("generationTool");
+                    md.generation_date_and_time = get("generationDateAndTime");
+                    md.variable_naming_convention =
+                        get("variableNamingConvention").unwrap_or_else(|| "flat".into());
+                    md.number_of_event_indicators = get("numberOfEventIndicators")
+                        .map(|s| {
+                            s.parse()
+                                .map_err(|_| XmlError("bad numberOfEventIndicators".into()))
+                        })
+                        .transpose()?
+                        .unwrap_or(0);
+                }
+                ("fmiModelDescription", "CoSimulation") => {
+                    md.co_simulation = Some(CoSimulation {
+                        model_identifier: req("modelIdentifier")?,
+                        needs_execution_tool: flag("needsExecutionTool")?,
+                        can_handle_variable_communication_step_size: flag(
+                            "canHandleVariableCommunicationStepSize",
+                        )?,
+                        can_interpolate_inputs: flag("canInterpolateInputs")?,
+                        max_output_derivative_order: get("maxOutputDerivativeOrder")
+                            .map(|s| {
+                                s.parse()
+                                    .map_err(|_| XmlError("bad maxOutputDerivativeOrder".into()))
+                            })
+                            .transpose()?
+                            .unwrap_or(0),
+                        can_run_asynchronuously: flag("canRunAsynchronuously")?,
+                        can_be_instantiated_only_once_per_process: flag(
+                            "canBeInstantiatedOnlyOncePerProcess",
+                        )?,
+                        can_not_use_memory_management_functions: flag(
+                            "canNotUseMemoryManagementFunctions",
+                        )?,
+                        can_get_and_set_fmu_state: flag("canGetAndSetFMUstate")?,
+                        can_serialize_fmu_state: flag("canSerializeFMUstate")?,
+                        provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                    });
+                }
+                ("UnitDefinitions", "Unit") => {
+                    current_unit = Some(UnitDefinition {
+                        name: req("name")?,
+                        base: [0; 8],
+                        factor: 1.0,
+                        offset: 0.0,
+                    });
+                }
+                ("Unit", "BaseUnit") => {
+                    if let Some(u) = current_unit.as_mut() {
+                        for (i, n) in BASE_UNIT_NAMES.iter().enumerate() {
+                            if let Some(x) = attrs.get(*n) {
+                                u.base[i] = x
+                                    .parse()
+                                    .map_err(|_| XmlError(format!("bad BaseUnit {n}=\"{x}\"")))?;
+                            }
+                        }
+                        if let Some(f) = attrs.get("factor") {
+                            u.factor = parse_real(f)?;
+                        }
+                        if let Some(o) = attrs.get("offset") {
+                            u.offset = parse_real(o)?;
+                        }
+                    }
+                }
+                ("LogCategories", "Category") => {
+                    md.log_categories
+                        .push((req("name")?, get("description").unwrap_or_default()));
+                }
+                ("fmiModelDescription", "DefaultExperiment") => {
+                    let r = |k: &str| attrs.get(k).map(|s| parse_real(s)).transpose();
+                    md.default_experiment = Some(DefaultExperiment {
+                        start_time: r("startTime")?,
+                        stop_time: r("stopTime")?,
+                        tolerance: r("tolerance")?,
+                        step_size: r("stepSize")?,
+                    });
+                }
+                ("ModelVariables", "ScalarVariable") => {
+                    let name = req("name")?;
+                    let causality = match get("causality") {
+                        Some(c) => Causality::parse(&c)
+                            .ok_or_else(|| XmlError(format!("{name}: bad causality {c:?}")))?,
+                        None => Causality::Local,
+                    };
+                    let variability = match get("variability") {
+                        Some(c) => Variability::parse(&c)
+                            .ok_or_else(|| XmlError(format!("{name}: bad variability {c:?}")))?,
+                        None => Variability::Continuous,
+                    };
+                    let initial = match get("initial") {
+                        Some(c) => Some(
+                            Initial::parse(&c)
+                                .ok_or_else(|| XmlError(format!("{name}: bad initial {c:?}")))?,
+                        ),
+                        None => None,
+                    };
+                    let value_reference = req("valueReference")?
+                        .parse()
+                        .map_err(|_| XmlError(format!("{name}: bad valueReference")))?;
+                    current = Some(ScalarVariable {
+                        name,
+                        value_reference,
+                        description: get("description"),
+                        causality,
+                        variability,
+                        initial,
+                        ty: VariableType::String { start: None },
+                    });
+                }
+                ("ScalarVariable", ty) => {
+                    if let Some(v) = current.as_mut() {
+                        v.ty = match ty {
+                            "Real" => VariableType::Real {
+                                unit: get("unit"),
+                                start: get("start").map(|s| parse_real(&s)).transpose()?,
+                                derivative: get("derivative")
+                                    .map(|s| {
+                                        s.parse().map_err(|_| XmlError("bad derivative".into()))
+                                    })
+                                    .transpose()?,
+                            },
+                            "Integer" | "Enumeration" => VariableType::Integer {
+                                start: get("start")
+                                    .map(|s| {
+                                        s.parse().map_err(|_| XmlError("bad Integer start".into()))
+                                    })
+                                    .transpose()?,
+                            },
+                            "Boolean" => VariableType::Boolean {
+                                start: get("start").map(|s| parse_bool(&s)).transpose()?,
+                            },
+                            "String" => VariableType::String {
+                                start: get("start"),
+                            },
+                            _ => v.ty.clone(),
+                        };
+                    }
+                }
+                ("Outputs" | "Derivatives" | "InitialUnknowns", "Unknown") => {
+                    let index = req("index")?
+                        .parse()
+                        .map_err(|_| XmlError("bad Unknown index".into()))?;
+                    let dependencies = get("dependencies")
+                        .map(|s| {
+                            s.split_whitespace()
+                                .map(|x| x.parse().map_err(|_| XmlError("bad dependencies".into())))
+                                .collect::<Result<Vec<usize>, _>>()
+                        })
+                        .transpose()?;
+                    let dependencies_kind = get("dependenciesKind")
+                        .map(|s| s.split_whitespace().map(String::from).collect());
+                    let u = Unknown {
+                        index,
+                        dependencies,
+                        dependencies_kind,
+                    };
+                    match parent {
+                        "Outputs" => md.outputs.push(u),
+                        "Derivatives" => md.derivatives.push(u),
+                        _ => md.initial_unknowns.push(u),
+                    }
+                }
+                _ => {}
+            }
+            if !empty {
+                stack.push(tag);
+            }
+        }
+        if !seen_root {
+            return Err(XmlError("no <fmiModelDescription> element".into()));
+        }
+        if !stack.is_empty() {
+            return Err(XmlError(format!("unclosed <{}>", stack.join("> <"))));
+        }
+        Ok(md)
+    }
+}
+
+/// The `initial` the standard assumes when the attribute is absent (table in 2.2.7).
+pub fn default_initial(c: Causality, v: Variability) -> Option<Initial> {
+    use Causality as C;
+    use Variability as V;
+    match (c, v) {
+        (C::Independent, _) => None,
+        (C::Parameter, _) => Some(Initial::Exact),
+        (C::CalculatedParameter, _) => Some(Initial::Calculated),
+        (C::Input, _) => None,
+        (_, V::Constant) => Some(Initial::Exact),
+        (C::Output, _) | (C::Local, _) => Some(Initial::Calculated),
+    }
+}
+
+fn legal_combination(c: Causality, v: Variability, i: Option<Initial>) -> bool {
+    use Causality as C;
+    use Initial as I;
+    use Variability as V;
+    match (c, v, i) {
+        (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact)) => true,
+        (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Calculated | I::Approx)) => true,
+        (C::Input, V::Discrete | V::Continuous, None) => true,
+        (C::Output, V::Constant, Some(I::Exact)) => true,
+        (C::Output, V::Discrete | V::Continuous, Some(_)) => true,
+        (C::Local, V::Constant, Some(I::Exact)) => true,
+        (C::Local, V::Fixed | V::Tunable, Some(I::Calculated | I::Approx)) => true,
+        (C::Local, V::Discrete | V::Continuous, Some(_)) => true,
+        (C::Independent, V::Continuous, None) => true,
+        _ => false,
+    }
+}
+
+/// Whether `name` follows `variableNamingConvention="structured"`: dotted identifiers,
+/// each optionally followed by `[i,j,…]` with unsigned integers, or `der(name)`.
+pub fn is_structured_name(name: &str) -> bool {
+    let inner = name
+        .strip_prefix("der(")
+        .and_then(|s| s.strip_suffix(')'))
+        .map(|s| s.split(',').next().unwrap_or(s))
+        .unwrap_or(name);
+    !inner.is_empty()
+        && inner.split('.').all(|part| {
+            let (id, idx) = match part.find('[') {
+                Some(p) => (&part[..p], Some(&part[p..])),
+                None => (part, None),
+            };
+            let mut chars = id.chars();
+            let ok_id = matches!(chars.next(), Some(c) if c == '_' || c.is_ascii_alphabetic())
+                && chars.all(|c| c == '_' || c.is_ascii_alphanumeric());
+            let ok_idx = match idx {
+                None => true,
+                Some(s) => s
+                    .strip_prefix('[')
+                    .and_then(|s| s.strip_suffix(']'))
+                    .is_some_and(|s| {
+                        s.split(',').all(|n| {
+                            !n.trim().is_empty() && n.trim().chars().all(|c| c.is_ascii_digit())
+                        })
+                    }),
+            };
+            ok_id && ok_idx
+        })
+}

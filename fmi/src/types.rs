@@ -1,0 +1,149 @@
+//! The C types of the FMI 2.0 API (`fmi2TypesPlatform.h`, `fmi2FunctionTypes.h`) as Rust
+//! declarations, for the exporting runtime and the importer alike.
+
+#![allow(non_camel_case_types, non_upper_case_globals, non_snake_case)]
+
+use std::os::raw::{c_char, c_int, c_uint, c_void};
+
+pub type fmi2Component = *mut c_void;
+pub type fmi2ComponentEnvironment = *mut c_void;
+pub type fmi2FMUstate = *mut c_void;
+pub type fmi2ValueReference = c_uint;
+pub type fmi2Real = f64;
+pub type fmi2Integer = c_int;
+pub type fmi2Boolean = c_int;
+pub type fmi2Char = c_char;
+pub type fmi2String = *const fmi2Char;
+pub type fmi2Byte = c_char;
+
+pub const fmi2True: fmi2Boolean = 1;
+pub const fmi2False: fmi2Boolean = 0;
+
+/// `fmi2Status`, returned by every function.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum fmi2Status {
+    fmi2OK = 0,
+    fmi2Warning = 1,
+    fmi2Discard = 2,
+    fmi2Error = 3,
+    fmi2Fatal = 4,
+    fmi2Pending = 5,
+}
+
+impl fmi2Status {
+    /// The status code as the C enum value.
+    pub fn from_c(v: c_int) -> Option<Self> {
+        Some(match v {
+            0 => Self::fmi2OK,
+            1 => Self::fmi2Warning,
+            2 => Self::fmi2Discard,
+            3 => Self::fmi2Error,
+            4 => Self::fmi2Fatal,
+            5 => Self::fmi2Pending,
+            _ => return None,
+        })
+    }
+    /// The name used in log messages and by fmpy (`"fmi2OK"`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::fmi2OK => "fmi2OK",
+            Self::fmi2Warning => "fmi2Warning",
+            Self::fmi2Discard => "fmi2Discard",
+            Self::fmi2Error => "fmi2Error",
+            Self::fmi2Fatal => "fmi2Fatal",
+            Self::fmi2Pending => "fmi2Pending",
+        }
+    }
+}
+
+/// `fmi2Type`: which interface an instance is created for.
+pub type fmi2Type = c_int;
+pub const fmi2ModelExchange: fmi2Type = 0;
+pub const fmi2CoSimulation: fmi2Type = 1;
+
+/// `fmi2StatusKind` for the `fmi2Get*Status` functions.
+pub type fmi2StatusKind = c_int;
+pub const fmi2DoStepStatus: fmi2StatusKind = 0;
+pub const fmi2PendingStatus: fmi2StatusKind = 1;
+pub const fmi2LastSuccessfulTime: fmi2StatusKind = 2;
+pub const fmi2Terminated: fmi2StatusKind = 3;
+
+/// `fmi2CallbackLogger`: a C variadic function. Always call it with the format `"%s"`
+/// and the message as the one variadic argument, so that `%` in a message is harmless.
+pub type fmi2CallbackLogger = Option<
+    unsafe extern "C" fn(
+        env: fmi2ComponentEnvironment,
+        instance_name: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    ),
+>;
+pub type fmi2CallbackAllocateMemory =
+    Option<unsafe extern "C" fn(nobj: usize, size: usize) -> *mut c_void>;
+pub type fmi2CallbackFreeMemory = Option<unsafe extern "C" fn(obj: *mut c_void)>;
+pub type fmi2StepFinished =
+    Option<unsafe extern "C" fn(env: fmi2ComponentEnvironment, status: fmi2Status)>;
+
+/// `fmi2CallbackFunctions`, passed by pointer to `fmi2Instantiate`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug)]
+pub struct fmi2CallbackFunctions {
+    pub logger: fmi2CallbackLogger,
+    pub allocateMemory: fmi2CallbackAllocateMemory,
+    pub freeMemory: fmi2CallbackFreeMemory,
+    pub stepFinished: fmi2StepFinished,
+    pub componentEnvironment: fmi2ComponentEnvironment,
+}
+
+/// The 34 functions an FMI 2.0 Co-Simulation FMU exports (the common ones plus the
+/// Co-Simulation ones). Importers refuse a binary that lacks any of them.
+pub const FMI2_CS_FUNCTIONS: [&str; 34] = [
+    "fmi2GetTypesPlatform",
+    "fmi2GetVersion",
+    "fmi2SetDebugLogging",
+    "fmi2Instantiate",
+    "fmi2FreeInstance",
+    "fmi2SetupExperiment",
+    "fmi2EnterInitializationMode",
+    "fmi2ExitInitializationMode",
+    "fmi2Terminate",
+    "fmi2Reset",
+    "fmi2GetReal",
+    "fmi2GetInteger",
+    "fmi2GetBoolean",
+    "fmi2GetString",
+    "fmi2SetReal",
+    "fmi2SetInteger",
+    "fmi2SetBoolean",
+    "fmi2SetString",
+    "fmi2GetFMUstate",
+    "fmi2SetFMUstate",
+    "fmi2FreeFMUstate",
+    "fmi2SerializedFMUstateSize",
+    "fmi2SerializeFMUstate",
+    "fmi2DeSerializeFMUstate",
+    "fmi2GetDirectionalDerivative",
+    "fmi2SetRealInputDerivatives",
+    "fmi2GetRealOutputDerivatives",
+    "fmi2DoStep",
+    "fmi2CancelStep",
+    "fmi2GetStatus",
+    "fmi2GetRealStatus",
+    "fmi2GetIntegerStatus",
+    "fmi2GetBooleanStatus",
+    "fmi2GetStringStatus",
+];
+
+/// The log categories the Spindle runtime declares in `LogCategories`.
+pub const LOG_CATEGORIES: [(&str, &str); 4] = [
+    ("logEvents", "Events located and handled inside a step"),
+    (
+        "logStatusError",
+        "Calls that return fmi2Error or fmi2Discard, with the reason",
+    ),
+    ("logSolver", "Integrator statistics after each step"),
+    ("logAll", "Every call"),
+];

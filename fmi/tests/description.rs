@@ -1,0 +1,214 @@
+//! modelDescription.xml: writing, well-formedness, reading back, and the rule checks.
+
+use spindle_fmi::archive::{self, Entry};
+use spindle_fmi::description::*;
+
+fn sample() -> ModelDescription {
+    let mut md = ModelDescription::new("MassSpringDamper", "{0123-abcd}");
+    md.description = Some("a \"quoted\" <model> & co".into());
+    md.generation_tool = Some("Spindle".into());
+    let mut cs = CoSimulation::new("MassSpringDamper");
+    cs.can_handle_variable_communication_step_size = true;
+    cs.can_get_and_set_fmu_state = true;
+    cs.can_serialize_fmu_state = true;
+    md.co_simulation = Some(cs);
+    md.unit_definitions = vec![
+        UnitDefinition {
+            name: "N".into(),
+            base: [1, 1, -2, 0, 0, 0, 0, 0],
+            factor: 1.0,
+            offset: 0.0,
+        },
+        UnitDefinition {
+            name: "m".into(),
+            base: [0, 1, 0, 0, 0, 0, 0, 0],
+            factor: 1.0,
+            offset: 0.0,
+        },
+        UnitDefinition {
+            name: "N/m".into(),
+            base: [1, 0, -2, 0, 0, 0, 0, 0],
+            factor: 1.0,
+            offset: 0.0,
+        },
+    ];
+    md.log_categories = vec![("logAll".into(), "everything".into())];
+    md.default_experiment = Some(DefaultExperiment {
+        start_time: Some(0.0),
+        stop_time: Some(2.5),
+        tolerance: Some(1e-6),
+        step_size: Some(1e-3),
+    });
+    let real = |unit: &str, start: Option<f64>| VariableType::Real {
+        unit: Some(unit.into()),
+        start,
+        derivative: None,
+    };
+    md.variables = vec![
+        ScalarVariable {
+            name: "f".into(),
+            value_reference: 0,
+            description: Some("force".into()),
+            causality: Causality::Input,
+            variability: Variability::Continuous,
+            initial: None,
+            ty: real("N", Some(0.0)),
+        },
+        ScalarVariable {
+            name: "x".into(),
+            value_reference: 1,
+            description: None,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: Some(Initial::Calculated),
+            ty: real("m", None),
+        },
+        ScalarVariable {
+            name: "spring.c[2]".into(),
+            value_reference: 2,
+            description: Some("stiffness".into()),
+            causality: Causality::Parameter,
+            variability: Variability::Tunable,
+            initial: Some(Initial::Exact),
+            ty: real("N/m", Some(0.1 + 0.2)),
+        },
+        ScalarVariable {
+            name: "mass.flag".into(),
+            value_reference: 0,
+            description: None,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            ty: VariableType::Boolean { start: Some(true) },
+        },
+        ScalarVariable {
+            name: "mass.s".into(),
+            value_reference: 3,
+            description: None,
+            causality: Causality::Local,
+            variability: Variability::Continuous,
+            initial: Some(Initial::Calculated),
+            ty: real("m", None),
+        },
+    ];
+    md.fill_model_structure();
+    md
+}
+
+#[test]
+fn written_description_is_valid_and_reads_back_identically() {
+    let md = sample();
+    assert_eq!(md.check(), Vec::<String>::new());
+    assert_eq!(
+        md.initial_unknowns
+            .iter()
+            .map(|u| u.index)
+            .collect::<Vec<_>>(),
+        vec![2]
+    );
+    let xml = md.to_xml();
+    assert!(xml.starts_with("<?xml version=\"1.0\" encoding=\"UTF-8\"?>"));
+    assert!(
+        xml.contains("&quot;quoted&quot; &lt;model&gt; &amp; co"),
+        "{xml}"
+    );
+    let back = ModelDescription::from_xml(&xml).unwrap();
+    assert_eq!(back, md);
+    // 0.1 + 0.2 is not 0.3: the start value must survive bit for bit.
+    match &back.variable("spring.c[2]").unwrap().ty {
+        VariableType::Real { start: Some(s), .. } => {
+            assert_eq!(s.to_bits(), (0.1f64 + 0.2).to_bits())
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn check_finds_the_usual_exporter_mistakes() {
+    let mut md = sample();
+    md.initial_unknowns.clear();
+    assert!(md.check().iter().any(|p| p.contains("InitialUnknowns")));
+
+    let mut md = sample();
+    md.outputs.clear();
+    assert!(md.check().iter().any(|p| p.contains("Outputs")));
+
+    let mut md = sample();
+    md.variables[0].ty = VariableType::Real {
+        unit: Some("furlong".into()),
+        start: None,
+        derivative: None,
+    };
+    let p = md.check();
+    assert!(p.iter().any(|p| p.contains("furlong")), "{p:?}");
+    assert!(p.iter().any(|p| p.contains("start")), "{p:?}");
+
+    let mut md = sample();
+    md.variables[2].value_reference = 1;
+    assert!(md
+        .check()
+        .iter()
+        .any(|p| p.contains("share value reference")));
+
+    let mut md = sample();
+    md.variables[2].variability = Variability::Continuous;
+    assert!(md.check().iter().any(|p| p.contains("not allowed")));
+
+    let mut md = sample();
+    md.variables[1].name = "x y".into();
+    assert!(md.check().iter().any(|p| p.contains("structured")));
+}
+
+#[test]
+fn structured_names() {
+    for ok in [
+        "x",
+        "rotor.m",
+        "sensor[4].y",
+        "a.b[1,2]",
+        "der(x)",
+        "_a1.b_2[10]",
+    ] {
+        assert!(is_structured_name(ok), "{ok}");
+    }
+    for bad in ["", "1x", "a..b", "a[]", "a[x]", "a b", "a.", "a[1"] {
+        assert!(!is_structured_name(bad), "{bad}");
+    }
+}
+
+#[test]
+fn malformed_xml_is_an_error_not_a_panic() {
+    for bad in [
+        "",
+        "<fmiModelDescription",
+        "<other/>",
+        "<fmiModelDescription fmiVersion=\"2.0\"/>",
+        "<fmiModelDescription fmiVersion=\"2.0\" modelName=\"m\" guid=\"g\"><ModelVariables>",
+    ] {
+        assert!(ModelDescription::from_xml(bad).is_err(), "{bad:?} accepted");
+    }
+}
+
+#[test]
+fn archive_round_trip_and_layout() {
+    let dir = std::env::temp_dir().join(format!("spindle-fmi-archive-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let fmu = dir.join("t.fmu");
+    let entries = vec![
+        Entry::file("modelDescription.xml", sample().to_xml()),
+        Entry::executable("binaries/linux64/m.so", vec![0x7f, b'E', b'L', b'F']),
+        Entry::file("resources/model.mo", "model M end M;"),
+    ];
+    archive::pack(&fmu, &entries).unwrap();
+    let back = archive::read_all(&fmu).unwrap();
+    assert_eq!(back, entries);
+    let out = dir.join("x");
+    archive::unpack(&fmu, &out).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(out.join("resources/model.mo")).unwrap(),
+        "model M end M;"
+    );
+    assert!(archive::pack(&dir.join("bad.fmu"), &[Entry::file("../evil", "x")]).is_err());
+    assert!(archive::pack(&dir.join("bad.fmu"), &[Entry::file("a\\b", "x")]).is_err());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
