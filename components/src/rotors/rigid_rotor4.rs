@@ -491,7 +491,7 @@ impl Block for RigidRotor4 {
 mod tests {
     use super::*;
     use crate::params::ParamValue;
-    use crate::rotors::test_support::{build as build_ty, check_jacobian, real};
+    use crate::rotors::test_support::{build as build_ty, check_feedthrough, check_jacobian, real};
     use nalgebra::DMatrix;
 
     const RPM: f64 = std::f64::consts::PI / 30.0;
@@ -708,5 +708,6 @@ mod tests {
         let x = [1e-5, -2e-5, 3e-5, 1e-5, 1e-3, -2e-3, 0.01, -0.02, 1.2];
         let u = [4000.0, 10.0, -20.0, 5.0, 7.0];
         check_jacobian(b.as_ref(), 0.0, &x, &u, 1e-6);
+        check_feedthrough(b.as_ref(), 0.0, &x, &u);
     }
 }

@@ -95,15 +95,15 @@ pub fn eval(b: &dyn Block, t: f64, x: &[f64], u: &[f64]) -> Vec<f64> {
     y
 }
 
-/// Central-difference Jacobian of `[y; ẋ]` w.r.t. `[u; x]`.
-pub fn fd_jacobian(b: &dyn Block, t: f64, x: &[f64], u: &[f64]) -> DenseJac {
+/// Central-difference Jacobian of `[y; ẋ]` w.r.t. `[u; x]`, step `1e-6·max(|value|, floor)`.
+pub fn fd_jacobian_h(b: &dyn Block, t: f64, x: &[f64], u: &[f64], floor: f64) -> DenseJac {
     let (ny, nx, nu) = sizes(b);
     let mut j = DenseJac::new(ny, nx, nu);
     for c in 0..nu + nx {
         let (mut up, mut um) = (u.to_vec(), u.to_vec());
         let (mut xp, mut xm) = (x.to_vec(), x.to_vec());
         let base = if c < nu { u[c] } else { x[c - nu] };
-        let h = 1e-6 * base.abs().max(1e-3);
+        let h = 1e-6 * base.abs().max(floor);
         if c < nu {
             up[c] += h;
             um[c] -= h;
@@ -123,13 +123,18 @@ pub fn fd_jacobian(b: &dyn Block, t: f64, x: &[f64], u: &[f64]) -> DenseJac {
 /// Asserts the block's analytic Jacobian equals central differences to `rel` (relative
 /// to the largest entry of its row, with a tiny absolute floor).
 pub fn check_jacobian(b: &dyn Block, t: f64, x: &[f64], u: &[f64], rel: f64) {
+    check_jacobian_h(b, t, x, u, rel, 1e-3)
+}
+
+/// As [`check_jacobian`] with the finite-difference step floor `floor`.
+pub fn check_jacobian_h(b: &dyn Block, t: f64, x: &[f64], u: &[f64], rel: f64, floor: f64) {
     let (ny, nx, nu) = sizes(b);
     let mut a = DenseJac::new(ny, nx, nu);
     assert!(
         b.jacobian(t, x, u, &mut a),
         "block provides an analytic Jacobian"
     );
-    let f = fd_jacobian(b, t, x, u);
+    let f = fd_jacobian_h(b, t, x, u, floor);
     for r in 0..ny + nx {
         let scale = (0..nu + nx)
             .map(|c| f.get(r, c).abs().max(a.get(r, c).abs()))
@@ -150,7 +155,7 @@ pub fn check_jacobian(b: &dyn Block, t: f64, x: &[f64], u: &[f64], rel: f64) {
 pub fn check_feedthrough(b: &dyn Block, t: f64, x: &[f64], u: &[f64]) {
     use crate::block::Feedthrough;
     let (ny, _, nu) = sizes(b);
-    let f = fd_jacobian(b, t, x, u);
+    let f = fd_jacobian_h(b, t, x, u, 1e-3);
     let ft = b.feedthrough();
     for o in 0..ny {
         for i in 0..nu {
@@ -164,4 +169,31 @@ pub fn check_feedthrough(b: &dyn Block, t: f64, x: &[f64], u: &[f64]) {
             }
         }
     }
+}
+
+/// Classical RK4 integration of one block's states with inputs `u(t)` from the block's
+/// start values; returns the final states. Only for smooth test cases (no events).
+pub fn rk4(b: &dyn Block, u: &dyn Fn(f64) -> Vec<f64>, t_end: f64, steps: usize) -> Vec<f64> {
+    let mut x: Vec<f64> = b.states().iter().map(|s| s.start).collect();
+    let n = x.len();
+    let h = t_end / steps as f64;
+    let f = |t: f64, x: &[f64]| {
+        let mut d = vec![0.0; n];
+        b.derivatives(t, x, &u(t), &mut d);
+        d
+    };
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let k1 = f(t, &x);
+        let x2: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * h * k1[i]).collect();
+        let k2 = f(t + 0.5 * h, &x2);
+        let x3: Vec<f64> = (0..n).map(|i| x[i] + 0.5 * h * k2[i]).collect();
+        let k3 = f(t + 0.5 * h, &x3);
+        let x4: Vec<f64> = (0..n).map(|i| x[i] + h * k3[i]).collect();
+        let k4 = f(t + h, &x4);
+        for i in 0..n {
+            x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+    }
+    x
 }
