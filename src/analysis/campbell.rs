@@ -1,0 +1,380 @@
+//! Campbell diagram: modes tracked across a speed sweep, and critical speeds where a
+//! mode's damped natural frequency crosses the synchronous (1×) line.
+
+use faer::c64;
+
+use super::modal::{ModalResult, Whirl};
+
+/// The modal analysis at one speed of a sweep.
+#[derive(Clone, Debug)]
+pub struct CampbellPoint {
+    /// Value of the swept parameter, in its own units (e.g. rpm).
+    pub speed: f64,
+    /// Spin speed Ω in rad/s at this point.
+    pub omega: f64,
+    pub modal: ModalResult,
+}
+
+/// One eigenvalue followed across the sweep.
+#[derive(Clone, Debug)]
+pub struct Track {
+    /// Eigenvalue at each point of the sweep.
+    pub lambda: Vec<c64>,
+    pub whirl: Vec<Whirl>,
+    /// Majority whirl over the points where it is forward or backward.
+    pub label: Whirl,
+    /// Dominant state (largest balanced eigenvector component) at the last point.
+    pub dominant_state: String,
+    /// `true` when the eigenvalue has a positive imaginary part at most points; the
+    /// other tracks are the conjugate twins and real eigenvalues.
+    pub oscillatory: bool,
+}
+
+impl Track {
+    /// Mean damped frequency over the sweep (rad/s).
+    pub fn mean_frequency(&self) -> f64 {
+        self.lambda.iter().map(|l| l.im).sum::<f64>() / self.lambda.len().max(1) as f64
+    }
+}
+
+/// A crossing of a mode's damped natural frequency with the 1× line.
+#[derive(Clone, Debug)]
+pub struct CriticalSpeed {
+    /// Index into [`CampbellResult::tracks`].
+    pub track: usize,
+    /// Swept parameter value at the crossing (linear interpolation).
+    pub speed: f64,
+    /// Spin speed at the crossing, rad/s and rpm.
+    pub omega: f64,
+    pub rpm: f64,
+    pub whirl: Whirl,
+    /// Damping ratio of the mode at the crossing (interpolated).
+    pub zeta: f64,
+}
+
+/// The least-damped eigenvalue of the whole sweep.
+#[derive(Clone, Debug)]
+pub struct LeastDamped {
+    pub point: usize,
+    pub speed: f64,
+    pub lambda: c64,
+    pub zeta: f64,
+    pub whirl: Whirl,
+    pub dominant_state: String,
+}
+
+#[derive(Clone, Debug)]
+pub struct CampbellResult {
+    pub speeds: Vec<f64>,
+    pub omegas: Vec<f64>,
+    pub tracks: Vec<Track>,
+    pub critical: Vec<CriticalSpeed>,
+    pub least_damped: Option<LeastDamped>,
+    /// Largest real part over every eigenvalue and speed, and where.
+    pub max_real: f64,
+    pub max_real_speed: f64,
+    /// States excluded from the eigenvalue problem (at the first point) and why.
+    pub excluded: Vec<(String, &'static str)>,
+}
+
+impl CampbellResult {
+    /// All eigenvalues strictly in the left half-plane at every speed.
+    pub fn stable(&self) -> bool {
+        self.max_real < 0.0
+    }
+    /// The oscillatory tracks sorted by mean frequency, at most `n`.
+    pub fn lowest_modes(&self, n: usize) -> Vec<usize> {
+        let mut idx: Vec<usize> = (0..self.tracks.len())
+            .filter(|&k| self.tracks[k].oscillatory)
+            .collect();
+        idx.sort_by(|&a, &b| {
+            self.tracks[a]
+                .mean_frequency()
+                .partial_cmp(&self.tracks[b].mean_frequency())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        idx.truncate(n);
+        idx
+    }
+    /// Forward-whirl critical speeds in rpm, ascending.
+    pub fn forward_critical_rpm(&self) -> Vec<f64> {
+        let mut v: Vec<f64> = self
+            .critical
+            .iter()
+            .filter(|c| c.whirl == Whirl::Forward)
+            .map(|c| c.rpm)
+            .collect();
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap_or(std::cmp::Ordering::Equal));
+        v
+    }
+}
+
+/// Minimum-cost perfect assignment (Hungarian method with potentials), `cost[i][j]` for
+/// row i to column j of a square matrix. Returns `col_of_row`.
+pub fn assignment(cost: &[Vec<f64>]) -> Vec<usize> {
+    let n = cost.len();
+    if n == 0 {
+        return Vec::new();
+    }
+    // 1-based arrays as in the classical O(n³) formulation.
+    let inf = f64::INFINITY;
+    let mut u = vec![0.0; n + 1];
+    let mut v = vec![0.0; n + 1];
+    let mut p = vec![0usize; n + 1];
+    let mut way = vec![0usize; n + 1];
+    for i in 1..=n {
+        p[0] = i;
+        let mut j0 = 0usize;
+        let mut minv = vec![inf; n + 1];
+        let mut used = vec![false; n + 1];
+        loop {
+            used[j0] = true;
+            let i0 = p[j0];
+            let mut delta = inf;
+            let mut j1 = 0usize;
+            for j in 1..=n {
+                if !used[j] {
+                    let c = cost[i0 - 1][j - 1];
+                    let c = if c.is_finite() { c } else { 1e300 };
+                    let cur = c - u[i0] - v[j];
+                    if cur < minv[j] {
+                        minv[j] = cur;
+                        way[j] = j0;
+                    }
+                    if minv[j] < delta {
+                        delta = minv[j];
+                        j1 = j;
+                    }
+                }
+            }
+            for j in 0..=n {
+                if used[j] {
+                    u[p[j]] += delta;
+                    v[j] -= delta;
+                } else {
+                    minv[j] -= delta;
+                }
+            }
+            j0 = j1;
+            if p[j0] == 0 {
+                break;
+            }
+        }
+        loop {
+            let j1 = way[j0];
+            p[j0] = p[j1];
+            j0 = j1;
+            if j0 == 0 {
+                break;
+            }
+        }
+    }
+    let mut col_of_row = vec![0usize; n];
+    for j in 1..=n {
+        if p[j] > 0 {
+            col_of_row[p[j] - 1] = j - 1;
+        }
+    }
+    col_of_row
+}
+
+/// Modal assurance criterion of two complex vectors.
+pub fn mac(a: &[c64], b: &[c64]) -> f64 {
+    let mut dot = c64::new(0.0, 0.0);
+    let (mut na, mut nb) = (0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        dot += x.conj() * y;
+        na += x.norm_sqr();
+        nb += y.norm_sqr();
+    }
+    if na == 0.0 || nb == 0.0 {
+        0.0
+    } else {
+        dot.norm_sqr() / (na * nb)
+    }
+}
+
+/// Builds the Campbell diagram from the modal results of a sweep (points in speed order).
+pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, String> {
+    if points.is_empty() {
+        return Err("the speed sweep has no points".into());
+    }
+    let n = points[0].modal.modes.len();
+    for p in points {
+        if p.modal.modes.len() != n || p.modal.kept_names != points[0].modal.kept_names {
+            return Err(format!(
+                "the set of states changes along the sweep ({} modes at speed {}, {} at \
+                 speed {}); a Campbell diagram needs the same model structure at every speed",
+                n,
+                points[0].speed,
+                p.modal.modes.len(),
+                p.speed
+            ));
+        }
+    }
+    // order[k][t]: index of the mode of point k that belongs to track t.
+    let mut order: Vec<Vec<usize>> = vec![(0..n).collect()];
+    for k in 1..points.len() {
+        let prev = &points[k - 1].modal.modes;
+        let cur = &points[k].modal.modes;
+        let prev_order = &order[k - 1];
+        let cost: Vec<Vec<f64>> = (0..n)
+            .map(|t| {
+                let a = &prev[prev_order[t]];
+                (0..n)
+                    .map(|j| {
+                        let b = &cur[j];
+                        let dl = (a.lambda - b.lambda).norm();
+                        let scale = a.lambda.norm() + b.lambda.norm() + 1e-300;
+                        (1.0 - mac(&a.balanced, &b.balanced)) + dl / scale
+                    })
+                    .collect()
+            })
+            .collect();
+        order.push(assignment(&cost));
+    }
+    let mut tracks = Vec::with_capacity(n);
+    for t in 0..n {
+        let lambda: Vec<c64> = (0..points.len())
+            .map(|k| points[k].modal.modes[order[k][t]].lambda)
+            .collect();
+        let whirl: Vec<Whirl> = (0..points.len())
+            .map(|k| points[k].modal.modes[order[k][t]].whirl)
+            .collect();
+        let fw = whirl.iter().filter(|w| **w == Whirl::Forward).count();
+        let bw = whirl.iter().filter(|w| **w == Whirl::Backward).count();
+        let label = if fw == 0 && bw == 0 {
+            if whirl.iter().any(|w| *w == Whirl::Mixed) {
+                Whirl::Mixed
+            } else {
+                Whirl::None
+            }
+        } else if fw >= bw {
+            Whirl::Forward
+        } else {
+            Whirl::Backward
+        };
+        let pos = lambda.iter().filter(|l| l.im > 0.0).count();
+        let last = points.len() - 1;
+        tracks.push(Track {
+            oscillatory: 2 * pos > lambda.len(),
+            dominant_state: points[last].modal.modes[order[last][t]]
+                .dominant_state
+                .clone(),
+            lambda,
+            whirl,
+            label,
+        });
+    }
+    let speeds: Vec<f64> = points.iter().map(|p| p.speed).collect();
+    let omegas: Vec<f64> = points.iter().map(|p| p.omega).collect();
+
+    // Critical speeds: sign changes of Im λ − |Ω| between neighbouring points.
+    let mut critical = Vec::new();
+    for (ti, tr) in tracks.iter().enumerate() {
+        for k in 0..points.len().saturating_sub(1) {
+            let (l0, l1) = (tr.lambda[k], tr.lambda[k + 1]);
+            let tiny0 = 1e-9 * l0.norm().max(1e-300);
+            let tiny1 = 1e-9 * l1.norm().max(1e-300);
+            if l0.im <= tiny0 || l1.im <= tiny1 {
+                continue;
+            }
+            let g0 = l0.im - omegas[k].abs();
+            let g1 = l1.im - omegas[k + 1].abs();
+            let crosses = (g0 > 0.0 && g1 <= 0.0) || (g0 < 0.0 && g1 >= 0.0);
+            if !crosses || g0 == g1 {
+                continue;
+            }
+            let s = g0 / (g0 - g1);
+            let omega = omegas[k] + s * (omegas[k + 1] - omegas[k]);
+            let z0 = -l0.re / l0.norm();
+            let z1 = -l1.re / l1.norm();
+            let w = if s < 0.5 {
+                tr.whirl[k]
+            } else {
+                tr.whirl[k + 1]
+            };
+            let w = match w {
+                Whirl::Forward | Whirl::Backward => w,
+                _ => tr.label,
+            };
+            critical.push(CriticalSpeed {
+                track: ti,
+                speed: speeds[k] + s * (speeds[k + 1] - speeds[k]),
+                omega,
+                rpm: omega.abs() * 60.0 / (2.0 * std::f64::consts::PI),
+                whirl: w,
+                zeta: z0 + s * (z1 - z0),
+            });
+        }
+    }
+    critical.sort_by(|a, b| {
+        a.speed
+            .partial_cmp(&b.speed)
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+
+    let mut least: Option<LeastDamped> = None;
+    let mut max_real = f64::NEG_INFINITY;
+    let mut max_real_speed = speeds[0];
+    for (k, p) in points.iter().enumerate() {
+        for m in &p.modal.modes {
+            if m.lambda.re > max_real {
+                max_real = m.lambda.re;
+                max_real_speed = p.speed;
+            }
+            if m.lambda.im < 0.0 {
+                continue; // the conjugate twin has the same damping
+            }
+            if least.as_ref().is_none_or(|l| m.zeta < l.zeta) {
+                least = Some(LeastDamped {
+                    point: k,
+                    speed: p.speed,
+                    lambda: m.lambda,
+                    zeta: m.zeta,
+                    whirl: m.whirl,
+                    dominant_state: m.dominant_state.clone(),
+                });
+            }
+        }
+    }
+    Ok(CampbellResult {
+        speeds,
+        omegas,
+        tracks,
+        critical,
+        least_damped: least,
+        max_real,
+        max_real_speed,
+        excluded: points[0].modal.excluded.clone(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn assignment_finds_the_optimum() {
+        let cost = vec![
+            vec![4.0, 1.0, 3.0],
+            vec![2.0, 0.0, 5.0],
+            vec![3.0, 2.0, 2.0],
+        ];
+        let a = assignment(&cost);
+        let total: f64 = a.iter().enumerate().map(|(i, &j)| cost[i][j]).sum();
+        assert_eq!(total, 5.0);
+        let mut seen = a.clone();
+        seen.sort();
+        assert_eq!(seen, vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn mac_of_parallel_and_orthogonal_vectors() {
+        let a = [c64::new(1.0, 0.0), c64::new(0.0, 1.0)];
+        let b = [c64::new(0.0, 2.0), c64::new(-2.0, 0.0)]; // 2i·a
+        assert!((mac(&a, &b) - 1.0).abs() < 1e-15);
+        let c = [c64::new(1.0, 0.0), c64::new(0.0, -1.0)];
+        assert!(mac(&a, &c) < 1e-15);
+    }
+}
