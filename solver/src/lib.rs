@@ -5,11 +5,19 @@
 //! The crate knows nothing of blocks, netlists or FMUs: it sees only a [`DaeSystem`].
 //! See `solver/README.md` for the method, the test problems and the benchmark table.
 
+pub mod bdf;
 pub mod error;
+mod init;
+mod jacobian;
+mod linalg;
+mod mass;
+mod newton;
 pub mod options;
+mod roots;
 pub mod stats;
 pub mod system;
 
+pub use bdf::{Bdf, BdfSnapshot, RootEvent, StepOutcome};
 pub use error::{SolverError, SolverErrorKind};
 pub use options::{LinearSolverChoice, Options, Tolerance};
 pub use stats::Stats;

@@ -1,0 +1,654 @@
+//! The integrator: variable-order (1–5), variable-step BDF in fixed-leading-coefficient
+//! form for `M·y′ = f(t, y)`, after DASSL/IDA.
+
+pub(crate) mod core;
+mod snapshot;
+
+pub use snapshot::BdfSnapshot;
+
+use self::core::{wrms, Core};
+use crate::error::{SolverError, SolverErrorKind};
+use crate::jacobian::FdJacobian;
+use crate::linalg::{Csc, Factor};
+use crate::mass::Mass;
+use crate::options::{Options, Tolerance};
+use crate::roots::RootBook;
+use crate::stats::Stats;
+use crate::system::DaeSystem;
+use serde::{Deserialize, Serialize};
+
+/// What one call of [`Bdf::step`] or [`Bdf::advance_to`] ended with.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepOutcome {
+    /// An internal step was taken, `t() < t_stop`.
+    Stepped,
+    /// `t() == t_stop` exactly.
+    Reached,
+    /// A root was located; `t()`/`y()` are the root point.
+    Root(RootEvent),
+}
+
+/// A located zero crossing of the root functions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RootEvent {
+    pub t: f64,
+    /// Indices of the root functions that crossed.
+    pub fired: Vec<usize>,
+    /// +1 rising, −1 falling, per entry of `fired`.
+    pub directions: Vec<i8>,
+}
+
+pub(crate) const MAX_NEF: usize = 10;
+pub(crate) const MAX_NCF: usize = 10;
+
+/// State of the iteration matrix: which Jacobian and which `cj` the LU was built from.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(crate) struct LinState {
+    pub jac_valid: bool,
+    pub lu_valid: bool,
+    pub cj_lu: f64,
+    /// Value of `stats.steps` when J / the LU were last computed.
+    pub steps_at_jac: usize,
+    pub steps_at_lu: usize,
+    /// Whether the system supplies an analytic Jacobian (`None`: not asked yet).
+    pub analytic: Option<bool>,
+}
+
+/// Matrices on one pattern: J (∂f/∂y), M and G = cj·M − J.
+pub(crate) struct Lin {
+    pub csc: Csc,
+    pub m_vals: Vec<f64>,
+    pub j_vals: Vec<f64>,
+    pub g_vals: Vec<f64>,
+    pub factor: Factor,
+    pub fd: FdJacobian,
+}
+
+/// Scratch vectors (never part of a snapshot).
+pub(crate) struct Work {
+    pub ewt: Vec<f64>,
+    pub ypred: Vec<f64>,
+    pub yppred: Vec<f64>,
+    pub ynew: Vec<f64>,
+    pub ypnew: Vec<f64>,
+    pub ee: Vec<f64>,
+    pub delta: Vec<f64>,
+    pub f0: Vec<f64>,
+    pub f: Vec<f64>,
+    pub res: Vec<f64>,
+    pub yint: Vec<f64>,
+}
+
+impl Work {
+    fn new(n: usize) -> Self {
+        let v = || vec![0.0; n];
+        Work {
+            ewt: v(),
+            ypred: v(),
+            yppred: v(),
+            ynew: v(),
+            ypnew: v(),
+            ee: v(),
+            delta: v(),
+            f0: v(),
+            f: v(),
+            res: v(),
+            yint: v(),
+        }
+    }
+}
+
+/// Variable-order, variable-step BDF integrator for `M·y′ = f(t, y)`.
+pub struct Bdf<S: DaeSystem> {
+    pub(crate) system: S,
+    pub(crate) options: Options,
+    pub(crate) n: usize,
+    pub(crate) atol: Vec<f64>,
+    pub(crate) mass: Mass,
+    pub(crate) lin: Lin,
+    pub(crate) ls: LinState,
+    pub(crate) core: Core,
+    pub(crate) backup: Core,
+    pub(crate) stats: Stats,
+    pub(crate) roots: RootBook,
+    pub(crate) w: Work,
+}
+
+pub(crate) fn err(kind: SolverErrorKind, t: f64, msg: impl Into<String>) -> SolverError {
+    SolverError::new(kind, t, msg)
+}
+
+pub(crate) fn invalid(t: f64, msg: impl Into<String>) -> SolverError {
+    err(SolverErrorKind::InvalidInput, t, msg)
+}
+
+fn validate_options(o: &Options, n: usize, t: f64) -> Result<Vec<f64>, SolverError> {
+    if !(o.rtol.is_finite() && o.rtol >= 0.0) {
+        return Err(invalid(
+            t,
+            format!("rtol = {} must be finite and ≥ 0", o.rtol),
+        ));
+    }
+    let atol = match &o.atol {
+        Tolerance::Scalar(a) => vec![*a; n],
+        Tolerance::Vector(v) => {
+            if v.len() != n {
+                return Err(invalid(
+                    t,
+                    format!("atol has {} entries for a system of size {n}", v.len()),
+                ));
+            }
+            v.clone()
+        }
+    };
+    if let Some(i) = atol.iter().position(|a| !(a.is_finite() && *a >= 0.0)) {
+        return Err(invalid(
+            t,
+            format!("atol[{i}] = {} must be finite and ≥ 0", atol[i]),
+        ));
+    }
+    if o.rtol == 0.0 && atol.iter().any(|&a| a == 0.0) {
+        return Err(invalid(t, "rtol and atol are both zero for some component"));
+    }
+    if !(1..=5).contains(&o.max_order) {
+        return Err(invalid(
+            t,
+            format!("max_order = {} must be in 1..=5", o.max_order),
+        ));
+    }
+    if o.h_max.is_nan() || o.h_max <= 0.0 {
+        return Err(invalid(t, format!("h_max = {} must be > 0", o.h_max)));
+    }
+    if let Some(h0) = o.h0 {
+        if !(h0.is_finite() && h0 > 0.0) {
+            return Err(invalid(t, format!("h0 = {h0} must be finite and > 0")));
+        }
+    }
+    if !(o.root_tol.is_finite() && o.root_tol >= 0.0) {
+        return Err(invalid(
+            t,
+            format!("root_tol = {} must be finite and ≥ 0", o.root_tol),
+        ));
+    }
+    if o.max_steps == 0 {
+        return Err(invalid(t, "max_steps must be ≥ 1"));
+    }
+    Ok(atol)
+}
+
+impl<S: DaeSystem> Bdf<S> {
+    /// Validates inputs, computes consistent initial values if `options.consistent_init`.
+    pub fn new(system: S, t0: f64, y0: &[f64], options: Options) -> Result<Self, SolverError> {
+        if !t0.is_finite() {
+            return Err(invalid(t0, format!("t0 = {t0} is not finite")));
+        }
+        let n = system.size();
+        if y0.len() != n {
+            return Err(invalid(
+                t0,
+                format!("y0 has {} entries for a system of size {n}", y0.len()),
+            ));
+        }
+        if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(t0, format!("y0[{i}] = {} is not finite", y0[i])));
+        }
+        let atol = validate_options(&options, n, t0)?;
+        let mass = Mass::from_system(system.mass(), n, t0)?;
+        let declared = match system.sparsity() {
+            None => None,
+            Some(p) => {
+                if p.n != n {
+                    return Err(invalid(
+                        t0,
+                        format!(
+                            "sparsity pattern is for size {} but the system has {n}",
+                            p.n
+                        ),
+                    ));
+                }
+                if let Some(&(r, c)) = p.entries.iter().find(|e| e.0 >= n || e.1 >= n) {
+                    return Err(invalid(
+                        t0,
+                        format!("sparsity entry ({r}, {c}) outside a system of size {n}"),
+                    ));
+                }
+                Some(p.entries)
+            }
+        };
+        let factor = Factor::new(options.linear_solver, n, declared.as_ref().map(|e| e.len()));
+        let m_entries = mass.entries(n);
+        let csc = if factor.is_dense() {
+            Csc::full(n)
+        } else {
+            let e = declared.as_ref().map(|v| v.as_slice()).unwrap_or(&[]);
+            Csc::from_entries(
+                n,
+                e.iter()
+                    .copied()
+                    .chain((0..n).map(|i| (i, i)))
+                    .chain(m_entries.iter().map(|&(r, c, _)| (r, c))),
+            )
+        };
+        let fd_pat = match &declared {
+            None => Csc::full(n),
+            Some(e) => Csc::from_entries(n, e.iter().copied()),
+        };
+        let fd = FdJacobian::new(fd_pat, &csc);
+        let nnz = csc.nnz();
+        let mut m_vals = vec![0.0; nnz];
+        for &(r, c, v) in &m_entries {
+            if let Some(k) = csc.find(r, c) {
+                m_vals[k] += v;
+            }
+        }
+        let lin = Lin {
+            csc,
+            m_vals,
+            j_vals: vec![0.0; nnz],
+            g_vals: vec![0.0; nnz],
+            factor,
+            fd,
+        };
+        let nr = system.root_count();
+        let core = Core::new(n, options.max_order, t0);
+        let mut s = Bdf {
+            backup: core.clone(),
+            core,
+            system,
+            options,
+            n,
+            atol,
+            mass,
+            lin,
+            ls: LinState {
+                jac_valid: false,
+                lu_valid: false,
+                cj_lu: 0.0,
+                steps_at_jac: 0,
+                steps_at_lu: 0,
+                analytic: None,
+            },
+            stats: Stats::default(),
+            roots: RootBook::new(nr),
+            w: Work::new(n),
+        };
+        s.core.yy.copy_from_slice(y0);
+        s.initialise(None)?;
+        Ok(s)
+    }
+
+    /// Consistent values (if asked), history reset, root signs at the start point.
+    fn initialise(&mut self, fired_here: Option<&[usize]>) -> Result<(), SolverError> {
+        let t = self.core.tn;
+        self.ls.jac_valid = false;
+        self.ls.lu_valid = false;
+        if self.n > 0 {
+            crate::init::consistent_values(self)?;
+        }
+        self.core.reset_history();
+        self.stats.current_order = 1;
+        self.stats.current_step = 0.0;
+        crate::roots::init_roots(self, t, fired_here)?;
+        Ok(())
+    }
+
+    pub fn t(&self) -> f64 {
+        self.core.tn
+    }
+
+    pub fn y(&self) -> &[f64] {
+        &self.core.yy
+    }
+
+    pub fn yp(&self) -> &[f64] {
+        &self.core.yp
+    }
+
+    pub fn system(&self) -> &S {
+        &self.system
+    }
+
+    /// Caller must call [`Bdf::reinit`] after changing anything that alters `f`.
+    pub fn system_mut(&mut self) -> &mut S {
+        &mut self.system
+    }
+
+    pub fn into_system(self) -> S {
+        self.system
+    }
+
+    pub fn options(&self) -> &Options {
+        &self.options
+    }
+
+    pub fn stats(&self) -> &Stats {
+        &self.stats
+    }
+
+    /// Discontinuity restart: drop history, order 1, re-initialise consistently.
+    pub fn reinit(&mut self, t: f64, y: &[f64]) -> Result<(), SolverError> {
+        if !t.is_finite() {
+            return Err(invalid(
+                self.core.tn,
+                format!("reinit at t = {t}, not finite"),
+            ));
+        }
+        if y.len() != self.n {
+            return Err(invalid(
+                t,
+                format!(
+                    "reinit y has {} entries for a system of size {}",
+                    y.len(),
+                    self.n
+                ),
+            ));
+        }
+        if let Some(i) = y.iter().position(|v| !v.is_finite()) {
+            return Err(invalid(
+                t,
+                format!("reinit y[{i}] = {} is not finite", y[i]),
+            ));
+        }
+        let n2 = self.system.size();
+        if n2 != self.n {
+            return Err(invalid(
+                t,
+                format!("system size changed from {} to {n2}", self.n),
+            ));
+        }
+        let mass = Mass::from_system(self.system.mass(), self.n, t)?;
+        if mass != self.mass {
+            // refresh M values on the (unchanged) pattern
+            let entries = mass.entries(self.n);
+            let mut m_vals = vec![0.0; self.lin.csc.nnz()];
+            for &(r, c, v) in &entries {
+                match self.lin.csc.find(r, c) {
+                    Some(k) => m_vals[k] += v,
+                    None => {
+                        return Err(invalid(
+                            t,
+                            format!("new mass matrix entry ({r}, {c}) outside the pattern"),
+                        ))
+                    }
+                }
+            }
+            self.lin.m_vals = m_vals;
+            self.mass = mass;
+        }
+        let fired: Option<Vec<usize>> = match &self.roots.last_root {
+            Some((tr, f)) if *tr == t => Some(f.clone()),
+            _ => None,
+        };
+        self.core.tn = t;
+        self.core.yy.copy_from_slice(y);
+        self.initialise(fired.as_deref())
+    }
+
+    /// Dense output at `t` within the last step.
+    pub fn interpolate(&self, t: f64, y: &mut [f64]) -> Result<(), SolverError> {
+        self.interpolate_both(t, y, None)
+    }
+
+    /// Dense output of y and y′ at `t` within the last step.
+    pub fn interpolate_with_derivative(
+        &self,
+        t: f64,
+        y: &mut [f64],
+        yp: &mut [f64],
+    ) -> Result<(), SolverError> {
+        if yp.len() != self.n {
+            return Err(invalid(
+                t,
+                format!("yp has {} entries, expected {}", yp.len(), self.n),
+            ));
+        }
+        self.interpolate_both(t, y, Some(yp))
+    }
+
+    fn interpolate_both(
+        &self,
+        t: f64,
+        y: &mut [f64],
+        yp: Option<&mut [f64]>,
+    ) -> Result<(), SolverError> {
+        let tn = self.core.tn;
+        if y.len() != self.n {
+            return Err(invalid(
+                t,
+                format!("y has {} entries, expected {}", y.len(), self.n),
+            ));
+        }
+        if t == tn {
+            y.copy_from_slice(&self.core.yy);
+            if let Some(yp) = yp {
+                yp.copy_from_slice(&self.core.yp);
+            }
+            return Ok(());
+        }
+        let h = self.core.hused;
+        let slack = 100.0 * f64::EPSILON * (tn.abs() + h.abs());
+        if self.core.nst == 0 || !(t >= tn - h - slack && t <= tn + slack) {
+            return Err(invalid(
+                t,
+                format!(
+                    "interpolation at t = {t:e} outside the last step [{:e}, {tn:e}]",
+                    tn - if self.core.nst == 0 { 0.0 } else { h }
+                ),
+            ));
+        }
+        self.core.interpolate(t, y, yp);
+        Ok(())
+    }
+
+    /// Steps until `t() == t_out` exactly (`Reached`) or a root is found first (`Root`).
+    pub fn advance_to(&mut self, t_out: f64) -> Result<StepOutcome, SolverError> {
+        self.check_target(t_out)?;
+        let mut taken = 0usize;
+        loop {
+            if self.core.tn == t_out {
+                return Ok(StepOutcome::Reached);
+            }
+            if taken >= self.options.max_steps {
+                return Err(err(
+                    SolverErrorKind::MaxStepsReached,
+                    self.core.tn,
+                    format!(
+                        "{} steps taken without reaching t = {t_out:e}",
+                        self.options.max_steps
+                    ),
+                ));
+            }
+            match self.step(t_out)? {
+                StepOutcome::Stepped => taken += 1,
+                other => return Ok(other),
+            }
+        }
+    }
+
+    fn check_target(&self, t_stop: f64) -> Result<(), SolverError> {
+        if t_stop.is_nan() {
+            return Err(invalid(self.core.tn, "requested time is NaN"));
+        }
+        if t_stop < self.core.tn {
+            return Err(invalid(
+                self.core.tn,
+                format!("requested time {t_stop:e} is behind t = {:e}", self.core.tn),
+            ));
+        }
+        Ok(())
+    }
+
+    /// One internal step, never past `t_stop` (lands exactly on `t_stop` if it would pass).
+    pub fn step(&mut self, t_stop: f64) -> Result<StepOutcome, SolverError> {
+        self.check_target(t_stop)?;
+        if self.core.tn == t_stop {
+            return Ok(StepOutcome::Reached);
+        }
+        if self.n == 0 {
+            // nothing to integrate: move time (roots of g(t) are still honoured)
+            return crate::roots::step_empty(self, t_stop);
+        }
+        let track_roots = self.roots.active();
+        if track_roots {
+            self.backup.clone_from(&self.core);
+        }
+        let t_prev = self.core.tn;
+        self.one_step(t_stop)?;
+        if track_roots {
+            if let Some(ev) = crate::roots::check_step(self, t_prev, t_stop)? {
+                return Ok(StepOutcome::Root(ev));
+            }
+        }
+        Ok(if self.core.tn == t_stop {
+            StepOutcome::Reached
+        } else {
+            StepOutcome::Stepped
+        })
+    }
+
+    /// Error weights from the current solution.
+    pub(crate) fn compute_ewt(&mut self) -> Result<(), SolverError> {
+        let rtol = self.options.rtol;
+        for i in 0..self.n {
+            let w = 1.0 / (rtol * self.core.yy[i].abs() + self.atol[i]);
+            if !(w.is_finite() && w > 0.0) {
+                return Err(err(
+                    SolverErrorKind::NonFinite,
+                    self.core.tn,
+                    format!(
+                        "error weight of component {i} is not finite (y = {})",
+                        self.core.yy[i]
+                    ),
+                ));
+            }
+            self.w.ewt[i] = w;
+        }
+        Ok(())
+    }
+
+    /// Initial step (IDA's rule): 0.001·distance, limited so that h·‖y′‖ ≤ 0.5.
+    fn choose_h0(&mut self, t_stop: f64) {
+        let h = if let Some(h0) = self.options.h0 {
+            h0
+        } else {
+            let dist = (t_stop - self.core.tn).abs();
+            let mut h = 0.001 * dist;
+            let ypnorm = wrms(&self.core.yp, &self.w.ewt);
+            if ypnorm > 0.5 / h {
+                h = 0.5 / ypnorm;
+            }
+            if !(h.is_finite() && h > 0.0) {
+                h = if dist.is_finite() && dist > 0.0 {
+                    0.001 * dist
+                } else {
+                    1e-6 * self.core.tn.abs().max(1.0)
+                };
+            }
+            h
+        };
+        let h = h.min(self.options.h_max);
+        self.core.set_h0(h);
+    }
+
+    /// Takes one accepted step towards `t_stop` (never past it).
+    pub(crate) fn one_step(&mut self, t_stop: f64) -> Result<(), SolverError> {
+        self.compute_ewt()?;
+        if self.core.need_h0 {
+            self.choose_h0(t_stop);
+        }
+        let hmax = self.options.h_max;
+        let mut nef = 0usize;
+        let mut ncf = 0usize;
+        loop {
+            let tn = self.core.tn;
+            let hmin = 100.0 * f64::EPSILON * tn.abs().max(f64::MIN_POSITIVE);
+            let remaining = t_stop - tn;
+            let mut landing = false;
+            if self.core.hh >= remaining {
+                if remaining <= hmin {
+                    // closer than round-off allows a step: move t, extrapolate y linearly
+                    for i in 0..self.n {
+                        self.core.yy[i] += remaining * self.core.yp[i];
+                    }
+                    let n = self.n;
+                    self.core.phi[..n].copy_from_slice(&self.core.yy);
+                    self.core.tn = t_stop;
+                    return Ok(());
+                }
+                let rr = remaining / self.core.hh;
+                self.core.hh = remaining;
+                self.core.rescale_first(rr);
+                landing = true;
+            }
+            if self.core.hh < hmin || !self.core.hh.is_finite() {
+                return Err(err(
+                    SolverErrorKind::StepTooSmall,
+                    tn,
+                    format!(
+                        "step size {:e} below the round-off limit at t = {tn:e}",
+                        self.core.hh
+                    ),
+                ));
+            }
+            self.core.set_coeffs();
+            let t_new = if landing { t_stop } else { tn + self.core.hh };
+            self.core.predict(&mut self.w.ypred, &mut self.w.yppred);
+            match crate::newton::solve(self, t_new) {
+                Ok(()) => {
+                    let e = self
+                        .core
+                        .error_test(&self.w.ee, &self.w.ewt, &mut self.w.delta);
+                    if e <= 1.0 {
+                        std::mem::swap(&mut self.core.yy, &mut self.w.ynew);
+                        std::mem::swap(&mut self.core.yp, &mut self.w.ypnew);
+                        self.core
+                            .complete(t_new, &self.w.ee, &self.w.ewt, &mut self.w.delta, hmax);
+                        self.stats.steps += 1;
+                        self.stats.current_order = self.core.kused;
+                        self.stats.current_step = self.core.hused;
+                        return Ok(());
+                    }
+                    self.core.restore();
+                    nef += 1;
+                    self.stats.error_test_failures += 1;
+                    self.core.phase = 1;
+                    if nef >= MAX_NEF {
+                        return Err(err(
+                            SolverErrorKind::TooManyErrorTestFailures,
+                            tn,
+                            format!(
+                                "{nef} consecutive error-test failures at t = {tn:e}, h = {:e}",
+                                self.core.hh
+                            ),
+                        ));
+                    }
+                    let rr = self.core.error_fail_ratio(nef);
+                    self.core.hh *= rr;
+                    self.core.rescale_first(rr);
+                }
+                Err(crate::newton::Failure::Fatal(e)) => return Err(e),
+                Err(crate::newton::Failure::Recoverable(kind, msg)) => {
+                    self.core.restore();
+                    ncf += 1;
+                    self.stats.newton_failures += 1;
+                    if ncf >= MAX_NCF {
+                        let kind = match kind {
+                            SolverErrorKind::NonFinite | SolverErrorKind::SingularMatrix => kind,
+                            _ => SolverErrorKind::TooManyNewtonFailures,
+                        };
+                        return Err(err(
+                            kind,
+                            tn,
+                            format!(
+                                "{ncf} consecutive Newton failures at t = {tn:e} (last: {msg})"
+                            ),
+                        ));
+                    }
+                    let rr = 0.25;
+                    self.core.hh *= rr;
+                    self.core.rescale_first(rr);
+                }
+            }
+        }
+    }
+}

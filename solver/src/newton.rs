@@ -1,0 +1,253 @@
+//! Modified Newton iteration for the BDF corrector, and the iteration matrix
+//! `G = cj·M − J` with its LU.
+//!
+//! The corrector solves `M·y′ − f(t, y) = 0` with `y = y_pred + e`, `y′ = y′_pred + cj·e`.
+//! `J` is re-evaluated only when Newton fails with a stale `J` or it is older than
+//! [`MSBJ`] steps; `G` is refactorised from the stored `J` when `cj` has drifted out of
+//! (0.6, 1.67)× the value it was built with or [`MSBP`] steps have passed. Between
+//! refactorisations the step is rescaled by `2/(1 + cj/cj_lu)` (the IDA correction for a
+//! stale `cj`). Convergence test as in IDA: rate `ρ` from successive corrections,
+//! `ρ/(1−ρ)·‖δ‖ ≤ 0.33`, at most 4 iterations, divergence when `ρ > 0.9`.
+
+use crate::bdf::Bdf;
+use crate::error::{SolverError, SolverErrorKind};
+use crate::linalg::CscSink;
+use crate::system::DaeSystem;
+
+const MAXCOR: usize = 4;
+const EPS_NEWT: f64 = 0.33;
+const RATEMAX: f64 = 0.9;
+/// Steps after which J is re-evaluated at the next refactorisation.
+pub(crate) const MSBJ: usize = 50;
+/// Steps after which G is refactorised even if cj has not drifted.
+pub(crate) const MSBP: usize = 20;
+
+pub(crate) enum Failure {
+    /// Retry with a smaller step (kind says why, for the final error).
+    Recoverable(SolverErrorKind, String),
+    Fatal(SolverError),
+}
+
+/// Evaluates J at (t, y) into `lin.j_vals`; `f0 = f(t, y)`.
+pub(crate) fn eval_jacobian<S: DaeSystem>(
+    s: &mut Bdf<S>,
+    t: f64,
+    use_ypred: bool,
+) -> Result<(), Failure> {
+    let Bdf {
+        system,
+        lin,
+        ls,
+        w,
+        stats,
+        options,
+        core,
+        ..
+    } = s;
+    let y: &[f64] = if use_ypred { &w.ypred } else { &core.yy };
+    lin.j_vals.iter_mut().for_each(|v| *v = 0.0);
+    stats.jacobian_evaluations += 1;
+    let mut done = false;
+    if options.use_analytic_jacobian && ls.analytic != Some(false) {
+        let mut sink = CscSink {
+            csc: &lin.csc,
+            vals: &mut lin.j_vals,
+            outside: None,
+        };
+        let ok = system.jacobian(t, y, &mut sink);
+        if let Some((r, c)) = sink.outside {
+            return Err(Failure::Fatal(SolverError::new(
+                SolverErrorKind::InvalidInput,
+                t,
+                format!("analytic Jacobian entry ({r}, {c}) is outside the declared sparsity"),
+            )));
+        }
+        ls.analytic = Some(ok);
+        done = ok;
+        if ok {
+            if let Some(k) = lin.j_vals.iter().position(|v| !v.is_finite()) {
+                return Err(Failure::Recoverable(
+                    SolverErrorKind::NonFinite,
+                    format!("analytic Jacobian value {k} is not finite"),
+                ));
+            }
+        }
+    }
+    if !done {
+        if !done && ls.analytic == Some(true) {
+            // analytic Jacobian switched off by options
+        }
+        if options.use_analytic_jacobian && ls.analytic.is_none() {
+            ls.analytic = Some(false);
+        }
+        lin.j_vals.iter_mut().for_each(|v| *v = 0.0);
+        match lin.fd.compute(system, t, y, &w.f0, &w.ewt, &mut lin.j_vals) {
+            Ok(k) => stats.rhs_evaluations += k,
+            Err(k) => {
+                stats.rhs_evaluations += k;
+                return Err(Failure::Recoverable(
+                    SolverErrorKind::NonFinite,
+                    "f returned a non-finite value while differencing the Jacobian".into(),
+                ));
+            }
+        }
+    }
+    ls.jac_valid = true;
+    ls.steps_at_jac = stats.steps;
+    Ok(())
+}
+
+/// Builds G = cj·M − J and factorises it.
+pub(crate) fn factorize<S: DaeSystem>(s: &mut Bdf<S>, cj: f64) -> Result<(), Failure> {
+    let lin = &mut s.lin;
+    for ((g, m), j) in lin.g_vals.iter_mut().zip(&lin.m_vals).zip(&lin.j_vals) {
+        *g = cj * m - j;
+    }
+    s.stats.lu_factorizations += 1;
+    match lin.factor.factor(&lin.csc, &lin.g_vals) {
+        Ok(()) => {
+            s.ls.lu_valid = true;
+            s.ls.cj_lu = cj;
+            s.ls.steps_at_lu = s.stats.steps;
+            Ok(())
+        }
+        Err(()) => {
+            s.ls.lu_valid = false;
+            Err(Failure::Recoverable(
+                SolverErrorKind::SingularMatrix,
+                format!("iteration matrix cj·M − J is singular (cj = {cj:e})"),
+            ))
+        }
+    }
+}
+
+#[inline]
+fn rhs_checked<S: DaeSystem>(s: &mut Bdf<S>, t: f64, into_f0: bool) -> bool {
+    s.stats.rhs_evaluations += 1;
+    let (y, out) = if into_f0 {
+        (&s.w.ypred, &mut s.w.f0)
+    } else {
+        (&s.w.ynew, &mut s.w.f)
+    };
+    s.system.rhs(t, y, out);
+    out.iter().all(|v| v.is_finite())
+}
+
+/// Solves the corrector at `t_new` from the prediction in `w.ypred`/`w.yppred`.
+/// On success `w.ynew`, `w.ypnew` hold the solution and `w.ee` the correction.
+pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Failure> {
+    let n = s.n;
+    let cj = s.core.cj;
+    if !rhs_checked(s, t_new, true) {
+        return Err(Failure::Recoverable(
+            SolverErrorKind::NonFinite,
+            format!("f returned a non-finite value at t = {t_new:e}"),
+        ));
+    }
+    let mut force_jac = false;
+    loop {
+        // (re)build the iteration matrix when needed
+        let cjratio = if s.ls.lu_valid { cj / s.ls.cj_lu } else { 0.0 };
+        let setup = force_jac
+            || !s.ls.lu_valid
+            || !(0.6..=1.6667).contains(&cjratio)
+            || s.stats.steps >= s.ls.steps_at_lu + MSBP;
+        let mut jac_fresh = false;
+        if setup {
+            if force_jac || !s.ls.jac_valid || s.stats.steps >= s.ls.steps_at_jac + MSBJ {
+                eval_jacobian(s, t_new, true)?;
+                jac_fresh = true;
+            }
+            match factorize(s, cj) {
+                Ok(()) => {}
+                Err(e) => {
+                    if !jac_fresh {
+                        force_jac = true;
+                        continue;
+                    }
+                    return Err(e);
+                }
+            }
+            s.core.ss = 20.0;
+        } else if cj != s.core.cjlast {
+            s.core.ss = 100.0;
+        }
+        let cjratio = cj / s.ls.cj_lu;
+        let scale = if cjratio != 1.0 {
+            2.0 / (1.0 + cjratio)
+        } else {
+            1.0
+        };
+        // iterate from the prediction
+        s.w.ynew.copy_from_slice(&s.w.ypred);
+        s.w.ypnew.copy_from_slice(&s.w.yppred);
+        s.w.ee.iter_mut().for_each(|v| *v = 0.0);
+        s.mass.residual(&s.w.ypnew, &s.w.f0, &mut s.w.res);
+        let mut oldnrm = 0.0;
+        let mut converged = false;
+        let mut why = "Newton iteration did not converge";
+        for m in 0..MAXCOR {
+            s.stats.newton_iterations += 1;
+            // δ = −G⁻¹ r
+            for i in 0..n {
+                s.w.delta[i] = -s.w.res[i];
+            }
+            s.lin.factor.solve(&mut s.w.delta);
+            if scale != 1.0 {
+                s.w.delta.iter_mut().for_each(|v| *v *= scale);
+            }
+            for i in 0..n {
+                let d = s.w.delta[i];
+                s.w.ee[i] += d;
+                s.w.ynew[i] += d;
+                s.w.ypnew[i] += cj * d;
+            }
+            let delnrm = crate::bdf::core::wrms(&s.w.delta, &s.w.ewt);
+            if !delnrm.is_finite() {
+                why = "Newton correction is not finite";
+                break;
+            }
+            if m == 0 {
+                oldnrm = delnrm;
+                if delnrm <= 1e-4 * EPS_NEWT {
+                    converged = true;
+                    break;
+                }
+            } else {
+                let rate = (delnrm / oldnrm).powf(1.0 / m as f64);
+                if rate > RATEMAX {
+                    why = "Newton iteration diverged";
+                    break;
+                }
+                s.core.ss = rate / (1.0 - rate);
+            }
+            if s.core.ss * delnrm <= EPS_NEWT {
+                converged = true;
+                break;
+            }
+            if m + 1 == MAXCOR {
+                break;
+            }
+            if !rhs_checked(s, t_new, false) {
+                why = "f returned a non-finite value in the Newton iteration";
+                if !jac_fresh && s.ls.jac_valid {
+                    break;
+                }
+                return Err(Failure::Recoverable(SolverErrorKind::NonFinite, why.into()));
+            }
+            s.mass.residual(&s.w.ypnew, &s.w.f, &mut s.w.res);
+        }
+        if converged {
+            return Ok(());
+        }
+        if !jac_fresh {
+            // retry once with a fresh Jacobian at the same step
+            force_jac = true;
+            continue;
+        }
+        return Err(Failure::Recoverable(
+            SolverErrorKind::TooManyNewtonFailures,
+            why.to_string(),
+        ));
+    }
+}

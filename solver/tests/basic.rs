@@ -1,0 +1,285 @@
+//! Problems with exact solutions, exact stop, dense output, roots, snapshot/restore.
+
+use spindle_solver::*;
+
+fn opts(rtol: f64, atol: f64) -> Options {
+    Options {
+        rtol,
+        atol: Tolerance::Scalar(atol),
+        ..Default::default()
+    }
+}
+
+/// y' = −k y
+struct Decay {
+    k: f64,
+    analytic: bool,
+}
+impl DaeSystem for Decay {
+    fn size(&self) -> usize {
+        1
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = -self.k * y[0];
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], jac: &mut dyn JacobianSink) -> bool {
+        if self.analytic {
+            jac.add(0, 0, -self.k);
+        }
+        self.analytic
+    }
+}
+
+#[test]
+fn exponential_decay_analytic_and_fd() {
+    for analytic in [true, false] {
+        let mut s = Bdf::new(Decay { k: 2.0, analytic }, 0.0, &[1.0], opts(1e-8, 1e-12)).unwrap();
+        for &t in &[0.1, 0.5, 1.0, 3.0, 5.0] {
+            assert_eq!(s.advance_to(t).unwrap(), StepOutcome::Reached);
+            assert_eq!(s.t(), t);
+            let exact = (-2.0 * t).exp();
+            let e = (s.y()[0] - exact).abs() / exact;
+            assert!(e < 2e-6, "t = {t}: rel err {e:e} (analytic {analytic})");
+            assert!((s.yp()[0] + 2.0 * s.y()[0]).abs() < 1e-6 * exact.max(1e-3));
+        }
+        let st = s.stats();
+        assert!(st.steps > 10 && st.steps < 400, "{st:?}");
+        assert!(st.current_order >= 2, "order never raised: {st:?}");
+    }
+}
+
+/// x'' = −ω² x as a first-order system
+struct Oscillator {
+    w: f64,
+}
+impl DaeSystem for Oscillator {
+    fn size(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = y[1];
+        f[1] = -self.w * self.w * y[0];
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], jac: &mut dyn JacobianSink) -> bool {
+        jac.add(0, 1, 1.0);
+        jac.add(1, 0, -self.w * self.w);
+        true
+    }
+}
+
+#[test]
+fn harmonic_oscillator_100_periods() {
+    let w = 2.0 * std::f64::consts::PI;
+    let mut s = Bdf::new(Oscillator { w }, 0.0, &[1.0, 0.0], opts(1e-10, 1e-10)).unwrap();
+    assert_eq!(s.advance_to(100.0).unwrap(), StepOutcome::Reached);
+    assert_eq!(s.t(), 100.0);
+    // x(100) = cos(200π) = 1, v = 0
+    let e = (s.y()[0] - 1.0).abs().max((s.y()[1] / w).abs());
+    assert!(e < 1e-4, "phase/amplitude error {e:e}, y = {:?}", s.y());
+    // dense output inside the last step matches the exact solution
+    let h = s.stats().current_step;
+    let tm = 100.0 - 0.5 * h;
+    let mut y = [0.0; 2];
+    s.interpolate(tm, &mut y).unwrap();
+    assert!((y[0] - (w * tm).cos()).abs() < 1e-4, "{y:?}");
+    assert_eq!(
+        s.interpolate(99.0 - h, &mut y).unwrap_err().kind,
+        SolverErrorKind::InvalidInput
+    );
+}
+
+/// Semi-explicit index-1 DAE: y1' = −y1 + y2, 0 = y2 − sin(t); y1(0) = 1 and
+/// y1 = (1 + 1/2)e^{−t} + (sin t − cos t)/2, y2 = sin t.
+struct SemiExplicit;
+impl DaeSystem for SemiExplicit {
+    fn size(&self) -> usize {
+        2
+    }
+    fn mass(&self) -> MassMatrix {
+        MassMatrix::Diagonal(vec![1.0, 0.0])
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = -y[0] + y[1];
+        f[1] = y[1] - t.sin();
+    }
+}
+
+#[test]
+fn semi_explicit_dae_known_solution() {
+    // y2(0) deliberately inconsistent: consistent initialisation must fix it
+    let mut s = Bdf::new(SemiExplicit, 0.0, &[1.0, 0.7], opts(1e-8, 1e-10)).unwrap();
+    assert!(s.y()[1].abs() < 1e-12, "y2(0) = {}", s.y()[1]);
+    assert!((s.yp()[0] - (-1.0)).abs() < 1e-10);
+    assert!((s.yp()[1] - 1.0).abs() < 1e-5, "y2'(0) = {}", s.yp()[1]);
+    for k in 1..=10 {
+        let t = k as f64;
+        s.advance_to(t).unwrap();
+        let y1 = 1.5 * (-t).exp() + 0.5 * (t.sin() - t.cos());
+        assert!(
+            (s.y()[0] - y1).abs() < 1e-6,
+            "t={t} y1={} exact {y1}",
+            s.y()[0]
+        );
+        assert!((s.y()[1] - t.sin()).abs() < 1e-6);
+    }
+}
+
+/// Falling ball: h'' = −g, root h = 0.
+struct Ball;
+impl DaeSystem for Ball {
+    fn size(&self) -> usize {
+        2
+    }
+    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = y[1];
+        f[1] = -9.81;
+    }
+    fn jacobian(&mut self, _t: f64, _y: &[f64], jac: &mut dyn JacobianSink) -> bool {
+        jac.add(0, 1, 1.0);
+        true
+    }
+    fn root_count(&self) -> usize {
+        1
+    }
+    fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+        g[0] = y[0];
+    }
+}
+
+#[test]
+fn bouncing_ball_impact_times() {
+    let (g, e, h0) = (9.81f64, 0.8f64, 10.0f64);
+    let mut o = opts(1e-10, 1e-10);
+    o.root_tol = 1e-12;
+    let mut s = Bdf::new(Ball, 0.0, &[h0, 0.0], o).unwrap();
+    // analytic impact times
+    let mut t_exact = (2.0 * h0 / g).sqrt();
+    let mut v = g * t_exact;
+    let mut impacts = 0;
+    while impacts < 5 {
+        match s.advance_to(20.0).unwrap() {
+            StepOutcome::Root(ev) => {
+                assert_eq!(ev.fired, vec![0]);
+                assert_eq!(ev.directions, vec![-1]);
+                assert_eq!(s.t(), ev.t);
+                assert!(
+                    (ev.t - t_exact).abs() < 1e-8,
+                    "impact {impacts}: {} vs {t_exact}, diff {:e}",
+                    ev.t,
+                    ev.t - t_exact
+                );
+                let vy = s.y()[1];
+                s.reinit(ev.t, &[0.0, -e * vy]).unwrap();
+                v *= e;
+                t_exact += 2.0 * v / g;
+                impacts += 1;
+            }
+            other => panic!("expected a root, got {other:?}"),
+        }
+    }
+}
+
+#[test]
+fn root_continue_without_reinit_reports_next_crossing() {
+    struct O;
+    impl DaeSystem for O {
+        fn size(&self) -> usize {
+            2
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+            f[0] = y[1];
+            f[1] = -y[0];
+        }
+        fn root_count(&self) -> usize {
+            2
+        }
+        fn roots(&mut self, _t: f64, y: &[f64], g: &mut [f64]) {
+            g[0] = y[0];
+            g[1] = y[1] - 0.5;
+        }
+    }
+    let mut s = Bdf::new(O, 0.0, &[1.0, 0.0], opts(1e-10, 1e-10)).unwrap();
+    let pi = std::f64::consts::PI;
+    // y0 = cos t crosses 0 at π/2 (falling), 3π/2 (rising); y1 = −sin t crosses 0.5
+    // rising at 7π/6 and falling at 11π/6
+    let expect = [
+        (pi / 2.0, 0, -1),
+        (7.0 * pi / 6.0, 1, 1),
+        (1.5 * pi, 0, 1),
+        (11.0 * pi / 6.0, 1, -1),
+    ];
+    for (te, idx, dir) in expect {
+        match s.advance_to(6.0).unwrap() {
+            StepOutcome::Root(ev) => {
+                assert!((ev.t - te).abs() < 1e-7, "{ev:?} vs {te}");
+                assert_eq!(ev.fired, vec![idx]);
+                assert_eq!(ev.directions, vec![dir]);
+            }
+            o => panic!("{o:?}"),
+        }
+    }
+    assert_eq!(s.advance_to(6.0).unwrap(), StepOutcome::Reached);
+}
+
+#[test]
+fn one_step_mode_never_passes_stop() {
+    let mut s = Bdf::new(
+        Decay {
+            k: 1.0,
+            analytic: true,
+        },
+        0.0,
+        &[1.0],
+        opts(1e-6, 1e-9),
+    )
+    .unwrap();
+    let mut last = 0.0;
+    let mut n = 0;
+    loop {
+        let r = s.step(0.37).unwrap();
+        assert!(s.t() > last && s.t() <= 0.37);
+        last = s.t();
+        n += 1;
+        if r == StepOutcome::Reached {
+            assert_eq!(s.t(), 0.37);
+            break;
+        }
+        assert_eq!(r, StepOutcome::Stepped);
+        assert!(n < 1000);
+    }
+    assert!(n > 3);
+}
+
+#[test]
+fn snapshot_restore_is_bit_identical() {
+    let mk = || Bdf::new(Oscillator { w: 3.0 }, 0.0, &[1.0, 0.5], opts(1e-7, 1e-9)).unwrap();
+    let mut a = mk();
+    a.advance_to(1.3).unwrap();
+    let snap = a.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    let snap2: BdfSnapshot = serde_json::from_str(&json).unwrap();
+    assert_eq!(snap, snap2);
+    a.advance_to(7.0).unwrap();
+    let mut b = mk();
+    b.restore(&snap2).unwrap();
+    assert_eq!(b.t(), 1.3);
+    b.advance_to(7.0).unwrap();
+    assert_eq!(a.y(), b.y());
+    assert_eq!(a.yp(), b.yp());
+    assert_eq!(a.stats(), b.stats());
+    // restoring into a different system is refused
+    let mut c = Bdf::new(
+        Decay {
+            k: 1.0,
+            analytic: true,
+        },
+        0.0,
+        &[1.0],
+        Options::default(),
+    )
+    .unwrap();
+    assert_eq!(
+        c.restore(&snap).unwrap_err().kind,
+        SolverErrorKind::InvalidInput
+    );
+}
