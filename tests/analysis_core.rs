@@ -93,7 +93,7 @@ fn close(a: f64, b: f64, rel: f64) -> bool {
 
 #[test]
 fn mass_spring_damper_matrices_and_eigenvalues() {
-    let (m, k) = (2.0, 800.0);
+    let (m, k) = (2.0f64, 800.0f64);
     let omega = (k / m).sqrt();
     for &zeta in &[0.02, 0.3] {
         let c = 2.0 * zeta * omega * m;
@@ -546,7 +546,8 @@ fn unbalance_response_matches_closed_form_and_free_rotor() {
         ec: 3e-6,
         ..rotor(omega)
     };
-    let h = synchronous_response(&mut r, 0.0, &r.initial_values(), None).unwrap();
+    let y0 = r.initial_values();
+    let h = synchronous_response(&mut r, 0.0, &y0, None).unwrap();
     let w2 = omega * omega;
     let fc = 0.5 * r.m * r.ec * w2 * 2.0 * r.lu;
     // Moments: Mz = fc·cos φ → M̂z = fc; My = −fc·sin φ → M̂y = i·fc.
@@ -576,7 +577,8 @@ fn harmonic_solution_agrees_with_time_integration() {
         ec: 1e-6,
         ..rotor(omega)
     };
-    let h = synchronous_response(&mut r, 0.0, &r.initial_values(), None).unwrap();
+    let y0 = r.initial_values();
+    let h = synchronous_response(&mut r, 0.0, &y0, None).unwrap();
     let ya = h.phasor("yA").unwrap();
     let za = h.phasor("zA").unwrap();
     let n = r.size();

@@ -40,6 +40,7 @@
 //!   bordered form of the same algebraic elimination).
 
 pub mod campbell;
+pub mod driver;
 pub mod harmonic;
 pub mod linearize;
 pub mod modal;
@@ -68,6 +69,10 @@ pub trait Plant: DaeSystem {
     fn eval_outputs(&mut self, t: f64, y: &[f64], out: &mut [f64]);
     fn variable_names(&self) -> Vec<String>;
     fn eval_variables(&mut self, t: f64, y: &[f64], out: &mut [f64]);
+    /// Units of [`Plant::variable_names`] (empty strings when unknown).
+    fn variable_units(&self) -> Vec<String> {
+        vec![String::new(); self.variable_names().len()]
+    }
 }
 
 impl Plant for spindle_components::System {
@@ -106,6 +111,12 @@ impl Plant for spindle_components::System {
     }
     fn eval_variables(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
         spindle_components::System::eval_variables(self, t, y, out)
+    }
+    fn variable_units(&self) -> Vec<String> {
+        spindle_components::System::variables(self)
+            .iter()
+            .map(|v| v.unit.clone())
+            .collect()
     }
 }
 
