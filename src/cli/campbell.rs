@@ -1,13 +1,274 @@
-//! `spindle campbell` (being written).
+//! `spindle campbell`: Campbell diagram, critical speeds, stability over a speed sweep.
 
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use super::linearize::parse_overrides;
 use super::CliError;
+use crate::analysis::campbell::CampbellResult;
+use crate::analysis::driver::Sweep;
+use crate::analysis::modal::Whirl;
+use crate::analysis::parse_speed_spec;
+use crate::analysis::plots::{Chart, Marker, Series, PALETTE};
 
 #[derive(clap::Args, Debug)]
 pub struct CampbellArgs {
     /// Model file (.mo).
-    pub file: std::path::PathBuf,
+    pub file: PathBuf,
+    /// Speed sweep `PARAM=FROM:TO:STEP` over a top-level model parameter, in that
+    /// parameter's units (e.g. `rpm=0:50000:250`); `FROM:TO:STEP` alone sweeps `rpm`.
+    #[arg(long, value_name = "PARAM=FROM:TO:STEP")]
+    pub speed: String,
+    /// Parameter override `NAME=EXPR` (repeatable).
+    #[arg(short = 'p', long = "param", value_name = "NAME=EXPR")]
+    pub params: Vec<String>,
+    /// Number of (lowest-frequency) oscillatory modes to list, write and plot.
+    #[arg(long, default_value_t = 8)]
+    pub modes: usize,
+    /// CSV file for the tracked modes (frequency, damping, whirl at every speed).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// SVG file for the Campbell diagram.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// Whirl pair `Ystate:Zstate` (repeatable); default: detected from the state names.
+    #[arg(long = "whirl-pair", value_name = "Y:Z")]
+    pub whirl_pairs: Vec<String>,
+    /// Worker threads (0: all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
 }
 
-pub fn run(_a: CampbellArgs) -> Result<(), CliError> {
-    Err(CliError::Model("campbell: not implemented yet".into()))
+fn hz(w: f64) -> f64 {
+    w / (2.0 * std::f64::consts::PI)
+}
+
+pub fn run(a: CampbellArgs) -> Result<(), CliError> {
+    let overrides = parse_overrides(&a.params)?;
+    let (param, values) = parse_speed_spec(&a.speed, "rpm").map_err(CliError::Usage)?;
+    let pairs: Vec<(String, String)> = a
+        .whirl_pairs
+        .iter()
+        .map(|s| {
+            s.split_once(':')
+                .map(|(y, z)| (y.trim().to_string(), z.trim().to_string()))
+                .ok_or_else(|| CliError::Usage(format!("--whirl-pair {s:?}: expected Y:Z")))
+        })
+        .collect::<Result<_, _>>()?;
+    let sweep = Sweep {
+        file: a.file.clone(),
+        overrides,
+        param: param.clone(),
+        values,
+        threads: a.threads,
+    };
+    let unit = sweep.check().map_err(CliError::Model)?;
+    let res = sweep
+        .campbell(if pairs.is_empty() { None } else { Some(&pairs) })
+        .map_err(CliError::Model)?;
+    print!("{}", report(&res, &param, &unit, a.modes));
+    let shown = res.lowest_modes(a.modes);
+    if let Some(out) = &a.out {
+        std::fs::write(out, csv(&res, &param, &shown))
+            .map_err(|e| CliError::Model(format!("cannot write {}: {e}", out.display())))?;
+        println!("wrote {}", out.display());
+    }
+    if let Some(plot) = &a.plot {
+        chart(&res, &param, &unit, &shown)
+            .write_svg(plot)
+            .map_err(|e| CliError::Model(format!("cannot write {}: {e}", plot.display())))?;
+        println!("wrote {}", plot.display());
+    }
+    Ok(())
+}
+
+fn speed_label(param: &str, unit: &str) -> String {
+    if unit.is_empty() {
+        param.to_string()
+    } else {
+        format!("{param} ({unit})")
+    }
+}
+
+/// The printed summary.
+pub fn report(res: &CampbellResult, param: &str, unit: &str, n_modes: usize) -> String {
+    let mut s = String::new();
+    let (first, last) = (res.speeds[0], *res.speeds.last().unwrap_or(&res.speeds[0]));
+    let _ = writeln!(
+        s,
+        "Campbell diagram: {} = {first} … {last} {unit} ({} points)",
+        param,
+        res.speeds.len()
+    );
+    for (name, why) in &res.excluded {
+        let what = if *why == "clock" {
+            "its derivative depends on no state"
+        } else {
+            "it influences no derivative"
+        };
+        let _ = writeln!(
+            s,
+            "  excluded state {name}: {why} ({what}; exact eigenvalue 0)"
+        );
+    }
+    let shown = res.lowest_modes(n_modes);
+    let _ = writeln!(
+        s,
+        "  mode  whirl      f_d at {first} (Hz)  f_d at {last} (Hz)  min ζ    dominant state"
+    );
+    for (k, &t) in shown.iter().enumerate() {
+        let tr = &res.tracks[t];
+        let zmin = tr
+            .lambda
+            .iter()
+            .map(|l| -l.re / l.norm())
+            .fold(f64::INFINITY, f64::min);
+        let _ = writeln!(
+            s,
+            "  {:>4}  {:<9}  {:>17.2}  {:>17.2}  {:>7.4}  {}",
+            k + 1,
+            tr.label.label(),
+            hz(tr.lambda[0].im),
+            hz(tr.lambda.last().map(|l| l.im).unwrap_or(0.0)),
+            zmin,
+            tr.dominant_state
+        );
+    }
+    let _ = writeln!(s, "critical speeds (damped natural frequency crosses 1×):");
+    if res.critical.is_empty() {
+        let _ = writeln!(s, "  none in the range");
+    }
+    for c in &res.critical {
+        let mode = shown
+            .iter()
+            .position(|&t| t == c.track)
+            .map(|k| format!("mode {}", k + 1))
+            .unwrap_or_else(|| format!("track {}", c.track));
+        let _ = writeln!(
+            s,
+            "  {:>10.1} rpm  ({param} = {:.2})  {:<8}  {mode}  ζ = {:.4}",
+            c.rpm,
+            c.speed,
+            c.whirl.label(),
+            c.zeta
+        );
+    }
+    if let Some(ld) = &res.least_damped {
+        let _ = writeln!(
+            s,
+            "least-damped mode: ζ = {:.4} at {param} = {} (λ = {:.3} {:+.3}i 1/s, f_d = {:.2} Hz, {}, {})",
+            ld.zeta,
+            ld.speed,
+            ld.lambda.re,
+            ld.lambda.im,
+            hz(ld.lambda.im),
+            ld.whirl.label(),
+            ld.dominant_state
+        );
+    }
+    let _ = writeln!(
+        s,
+        "stability: {} (max Re λ = {:.4e} 1/s at {param} = {})",
+        if res.stable() {
+            format!("every eigenvalue in the left half-plane from {first} to {last} {unit}")
+        } else {
+            "NOT stable: an eigenvalue has Re λ ≥ 0".to_string()
+        },
+        res.max_real,
+        res.max_real_speed
+    );
+    s
+}
+
+/// CSV: speed, spin rpm, then per shown mode its damped frequency (Hz), damping ratio,
+/// real part (1/s) and whirl.
+pub fn csv(res: &CampbellResult, param: &str, shown: &[usize]) -> String {
+    let mut s = String::new();
+    let _ = write!(s, "{param},spin_rpm");
+    for k in 0..shown.len() {
+        let m = k + 1;
+        let _ = write!(
+            s,
+            ",mode{m}_freq_Hz,mode{m}_zeta,mode{m}_re_per_s,mode{m}_whirl"
+        );
+    }
+    let _ = writeln!(s);
+    for (i, sp) in res.speeds.iter().enumerate() {
+        let _ = write!(
+            s,
+            "{sp},{}",
+            res.omegas[i] * 60.0 / (2.0 * std::f64::consts::PI)
+        );
+        for &t in shown {
+            let l = res.tracks[t].lambda[i];
+            let _ = write!(
+                s,
+                ",{:.6},{:.6},{:.6},{}",
+                hz(l.im),
+                -l.re / l.norm(),
+                l.re,
+                res.tracks[t].whirl[i].label()
+            );
+        }
+        let _ = writeln!(s);
+    }
+    s
+}
+
+/// The Campbell diagram: damped natural frequencies vs speed, the 1× line, critical
+/// speeds marked.
+pub fn chart(res: &CampbellResult, param: &str, unit: &str, shown: &[usize]) -> Chart {
+    let mut c = Chart::new(
+        "Campbell diagram",
+        &speed_label(param, unit),
+        "damped natural frequency (Hz)",
+    );
+    for (k, &t) in shown.iter().enumerate() {
+        let tr = &res.tracks[t];
+        let y: Vec<f64> = tr
+            .lambda
+            .iter()
+            .map(|l| if l.im > 0.0 { hz(l.im) } else { f64::NAN })
+            .collect();
+        let mut ser = Series::new(
+            &format!("mode {} ({})", k + 1, tr.label.label()),
+            res.speeds.clone(),
+            y,
+            PALETTE[k % PALETTE.len()],
+        );
+        if tr.label == Whirl::Backward {
+            ser = ser.dashed("7,4");
+        } else if tr.label != Whirl::Forward {
+            ser = ser.dashed("2,3");
+        }
+        c.series.push(ser);
+    }
+    let one_x: Vec<f64> = res.omegas.iter().map(|w| hz(w.abs())).collect();
+    let mut line =
+        Series::new("1× (synchronous)", res.speeds.clone(), one_x, "#000000").dashed("4,4");
+    line.width = 1.2;
+    c.series.push(line);
+    let ymax = shown
+        .iter()
+        .flat_map(|&t| res.tracks[t].lambda.iter().map(|l| hz(l.im)))
+        .fold(0.0f64, f64::max);
+    c.y_range = Some((0.0, 1.1 * ymax.max(1e-9)));
+    c.x_range = Some((res.speeds[0], *res.speeds.last().unwrap_or(&res.speeds[0])));
+    for cr in &res.critical {
+        if !shown.contains(&cr.track) {
+            continue;
+        }
+        c.markers.push(Marker {
+            x: cr.speed,
+            y: hz(cr.omega.abs()),
+            label: format!("{:.0} rpm ({})", cr.rpm, cr.whirl.label()),
+            color: if cr.whirl == Whirl::Forward {
+                "#d62728"
+            } else {
+                "#555555"
+            }
+            .into(),
+        });
+    }
+    c
 }
