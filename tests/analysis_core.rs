@@ -617,3 +617,87 @@ fn harmonic_solution_agrees_with_time_integration() {
     assert!(close(max_ya, ya.norm(), 2e-3), "{max_ya} vs {}", ya.norm());
     assert!(close(max_za, za.norm(), 2e-3), "{max_za} vs {}", za.norm());
 }
+
+/// The rotor plus a filter state whose dynamics scale with the speed (like a notch that
+/// tracks Ω): `ẋ = Ω·(Y − x)`. At Ω = 0 it is frozen (an excluded zero-row state), above
+/// it has the eigenvalue −Ω.
+struct WithFollower(Rotor);
+
+impl DaeSystem for WithFollower {
+    fn size(&self) -> usize {
+        self.0.size() + 1
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        let n = self.0.size();
+        self.0.rhs(t, &y[..n], &mut f[..n]);
+        f[n] = self.0.omega * (y[0] - y[n]);
+    }
+}
+
+impl Plant for WithFollower {
+    fn unknown_names(&self) -> Vec<String> {
+        let mut v = self.0.unknown_names();
+        v.push("follower.x".into());
+        v
+    }
+    fn initial_values(&self) -> Vec<f64> {
+        vec![0.0; self.size()]
+    }
+    fn input_names(&self) -> Vec<String> {
+        vec![]
+    }
+    fn input_values(&self) -> Vec<f64> {
+        vec![]
+    }
+    fn set_input(&mut self, _index: usize, _value: f64) {}
+    fn output_names(&self) -> Vec<String> {
+        vec![]
+    }
+    fn eval_outputs(&mut self, _t: f64, _y: &[f64], _out: &mut [f64]) {}
+    fn variable_names(&self) -> Vec<String> {
+        vec![]
+    }
+    fn eval_variables(&mut self, _t: f64, _y: &[f64], _out: &mut [f64]) {}
+}
+
+#[test]
+fn campbell_survives_states_excluded_at_some_speeds_only() {
+    let speeds: Vec<f64> = (0..=40).map(|k| k as f64 * 50.0).collect();
+    let points: Vec<CampbellPoint> = speeds
+        .iter()
+        .map(|&w| {
+            let mut p = WithFollower(Rotor {
+                c: 20.0,
+                ..rotor(w)
+            });
+            let y0 = p.initial_values();
+            let lin = linearize(&mut p, 0.0, &y0).unwrap();
+            CampbellPoint {
+                speed: w,
+                omega: w,
+                modal: modes(&lin, None, 1.0).unwrap(),
+            }
+        })
+        .collect();
+    assert_eq!(
+        points[0].modal.excluded.len(),
+        2,
+        "angle and frozen follower at Ω = 0"
+    );
+    assert_eq!(points[1].modal.excluded.len(), 1);
+    let res = campbell_from_points(&points).unwrap();
+    assert!(res.stable(), "max Re λ = {}", res.max_real);
+    // The follower's eigenvalue −Ω appears from the second point on as its own track.
+    let follower = res
+        .tracks
+        .iter()
+        .find(|t| t.lambda[0].re.is_nan() && !t.lambda[1].re.is_nan())
+        .expect("a track starting at the second point");
+    for (k, l) in follower.lambda.iter().enumerate().skip(1) {
+        assert!(
+            (l.re + speeds[k]).abs() < 1e-6 * speeds[k],
+            "{l} at {}",
+            speeds[k]
+        );
+    }
+}

@@ -18,7 +18,8 @@ pub struct CampbellPoint {
 /// One eigenvalue followed across the sweep.
 #[derive(Clone, Debug)]
 pub struct Track {
-    /// Eigenvalue at each point of the sweep.
+    /// Eigenvalue at each point of the sweep (NaN where the track is absent: a state
+    /// excluded at that speed only, or a pair of real eigenvalues turning complex).
     pub lambda: Vec<c64>,
     pub whirl: Vec<Whirl>,
     /// Majority whirl over the points where it is forward or backward.
@@ -33,7 +34,13 @@ pub struct Track {
 impl Track {
     /// Mean damped frequency over the sweep (rad/s).
     pub fn mean_frequency(&self) -> f64 {
-        self.lambda.iter().map(|l| l.im).sum::<f64>() / self.lambda.len().max(1) as f64
+        let present: Vec<f64> = self
+            .lambda
+            .iter()
+            .filter(|l| !l.im.is_nan())
+            .map(|l| l.im)
+            .collect();
+        present.iter().sum::<f64>() / present.len().max(1) as f64
     }
 }
 
@@ -199,47 +206,88 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
     if points.is_empty() {
         return Err("the speed sweep has no points".into());
     }
-    let n = points[0].modal.modes.len();
-    for p in points {
-        if p.modal.modes.len() != n || p.modal.kept_names != points[0].modal.kept_names {
-            return Err(format!(
-                "the set of states changes along the sweep ({} modes at speed {}, {} at \
-                 speed {}); a Campbell diagram needs the same model structure at every speed",
-                n,
-                points[0].speed,
-                p.modal.modes.len(),
-                p.speed
-            ));
+    // Eigenvectors embedded in the full state list of the linear model, so that points
+    // with different excluded states (e.g. a notch frozen at zero speed) compare.
+    let width = points
+        .iter()
+        .flat_map(|p| p.modal.kept.iter().copied())
+        .max()
+        .map_or(0, |m| m + 1);
+    let embed = |p: &CampbellPoint, j: usize| -> Vec<c64> {
+        let mut v = vec![c64::new(0.0, 0.0); width];
+        for (i, &k) in p.modal.kept.iter().enumerate() {
+            v[k] = p.modal.modes[j].balanced[i];
         }
-    }
-    // order[k][t]: index of the mode of point k that belongs to track t.
-    let mut order: Vec<Vec<usize>> = vec![(0..n).collect()];
-    for k in 1..points.len() {
-        let prev = &points[k - 1].modal.modes;
+        v
+    };
+    let npts = points.len();
+    // members[t][k]: index of the mode of point k on track t (None: absent there).
+    let mut members: Vec<Vec<Option<usize>>> = (0..points[0].modal.modes.len())
+        .map(|j| {
+            let mut v = vec![None; npts];
+            v[0] = Some(j);
+            v
+        })
+        .collect();
+    // Cost of leaving a mode unmatched (a track ending or starting): above the cost of
+    // any plausible match (1 − MAC ≤ 1 plus a relative eigenvalue change well below 1).
+    const UNMATCHED: f64 = 1.5;
+    let mut prev_vecs: Vec<Vec<c64>> = (0..points[0].modal.modes.len())
+        .map(|j| embed(&points[0], j))
+        .collect();
+    for k in 1..npts {
+        let alive: Vec<usize> = (0..members.len())
+            .filter(|&t| members[t][k - 1].is_some())
+            .collect();
         let cur = &points[k].modal.modes;
-        let prev_order = &order[k - 1];
-        let cost: Vec<Vec<f64>> = (0..n)
-            .map(|t| {
-                let a = &prev[prev_order[t]];
-                (0..n)
+        let cur_vecs: Vec<Vec<c64>> = (0..cur.len()).map(|j| embed(&points[k], j)).collect();
+        let nn = alive.len().max(cur.len());
+        let cost: Vec<Vec<f64>> = (0..nn)
+            .map(|i| {
+                (0..nn)
                     .map(|j| {
+                        if i >= alive.len() || j >= cur.len() {
+                            return UNMATCHED;
+                        }
+                        let pj = members[alive[i]][k - 1].unwrap_or(0);
+                        let a = &points[k - 1].modal.modes[pj];
                         let b = &cur[j];
                         let dl = (a.lambda - b.lambda).norm();
                         let scale = a.lambda.norm() + b.lambda.norm() + 1e-300;
-                        (1.0 - mac(&a.balanced, &b.balanced)) + dl / scale
+                        (1.0 - mac(&prev_vecs[i], &cur_vecs[j])) + dl / scale
                     })
                     .collect()
             })
             .collect();
-        order.push(assignment(&cost));
-    }
-    let mut tracks = Vec::with_capacity(n);
-    for t in 0..n {
-        let lambda: Vec<c64> = (0..points.len())
-            .map(|k| points[k].modal.modes[order[k][t]].lambda)
+        let asg = assignment(&cost);
+        let mut taken = vec![false; cur.len()];
+        for (i, &t) in alive.iter().enumerate() {
+            let j = asg[i];
+            if j < cur.len() && cost[i][j] < UNMATCHED {
+                members[t][k] = Some(j);
+                taken[j] = true;
+            }
+        }
+        for (j, was) in taken.iter().enumerate() {
+            if !was {
+                let mut v = vec![None; npts];
+                v[k] = Some(j);
+                members.push(v);
+            }
+        }
+        // Vectors of the tracks alive at k, in the order of `alive` at the next step.
+        prev_vecs = (0..members.len())
+            .filter_map(|t| members[t][k].map(|j| cur_vecs[j].clone()))
             .collect();
-        let whirl: Vec<Whirl> = (0..points.len())
-            .map(|k| points[k].modal.modes[order[k][t]].whirl)
+    }
+    let nan = c64::new(f64::NAN, f64::NAN);
+    let mut tracks = Vec::with_capacity(members.len());
+    for mem in &members {
+        let lambda: Vec<c64> = (0..npts)
+            .map(|k| mem[k].map_or(nan, |j| points[k].modal.modes[j].lambda))
+            .collect();
+        let whirl: Vec<Whirl> = (0..npts)
+            .map(|k| mem[k].map_or(Whirl::None, |j| points[k].modal.modes[j].whirl))
             .collect();
         let fw = whirl.iter().filter(|w| **w == Whirl::Forward).count();
         let bw = whirl.iter().filter(|w| **w == Whirl::Backward).count();
@@ -254,13 +302,14 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
         } else {
             Whirl::Backward
         };
+        let present = lambda.iter().filter(|l| !l.re.is_nan()).count();
         let pos = lambda.iter().filter(|l| l.im > 0.0).count();
-        let last = points.len() - 1;
+        let last = (0..npts).rev().find(|&k| mem[k].is_some()).unwrap_or(0);
         tracks.push(Track {
-            oscillatory: 2 * pos > lambda.len(),
-            dominant_state: points[last].modal.modes[order[last][t]]
-                .dominant_state
-                .clone(),
+            oscillatory: 2 * pos > present,
+            dominant_state: mem[last]
+                .map(|j| points[last].modal.modes[j].dominant_state.clone())
+                .unwrap_or_default(),
             lambda,
             whirl,
             label,
@@ -276,7 +325,7 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
             let (l0, l1) = (tr.lambda[k], tr.lambda[k + 1]);
             let tiny0 = 1e-9 * l0.norm().max(1e-300);
             let tiny1 = 1e-9 * l1.norm().max(1e-300);
-            if l0.im <= tiny0 || l1.im <= tiny1 {
+            if l0.re.is_nan() || l1.re.is_nan() || l0.im <= tiny0 || l1.im <= tiny1 {
                 continue;
             }
             let g0 = l0.im - omegas[k].abs();
