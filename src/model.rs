@@ -54,10 +54,28 @@ pub struct Model {
     pub sources: Vec<SourceFile>,
 }
 
-/// Loads and builds the model in `path` with overrides applied.
+/// Loads and builds the model in `path` with overrides applied. Models used as
+/// components are looked for in the same file and as `<Name>.mo` next to it.
 pub fn load_file(path: &Path, overrides: &[Override]) -> Result<Model, Diagnostics> {
-    let _ = (path, overrides);
-    todo!("language helper")
+    let name = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| {
+        Diagnostics(vec![crate::lang::Diagnostic {
+            file: name.clone(),
+            line: 1,
+            column: 1,
+            message: format!("cannot read model file: {e}"),
+            source_line: String::new(),
+            help: None,
+        }])
+    })?;
+    let dir = path.parent().map(|p| {
+        if p.as_os_str().is_empty() {
+            Path::new(".")
+        } else {
+            p
+        }
+    });
+    load_str(&name, &text, dir, overrides)
 }
 
 /// Loads from text; `file_name` is used in diagnostics, `search_dir` to find other
@@ -68,6 +86,44 @@ pub fn load_str(
     search_dir: Option<&Path>,
     overrides: &[Override],
 ) -> Result<Model, Diagnostics> {
-    let _ = (file_name, text, search_dir, overrides);
-    todo!("language helper")
+    let (flat, system) = crate::lang::load(file_name, text, search_dir, overrides)?;
+    Ok(Model::from_parts(flat, system))
+}
+
+impl Model {
+    /// Assembles a [`Model`] from an elaborated model and its built system.
+    pub fn from_parts(flat: crate::lang::FlatModel, system: System) -> Model {
+        let sources = flat
+            .sources
+            .files
+            .iter()
+            .enumerate()
+            .filter(|(i, f)| *i == 0 || f.path.is_some())
+            .map(|(_, f)| SourceFile {
+                path: f.path.clone().unwrap_or_else(|| PathBuf::from(&f.name)),
+                text: f.text.clone(),
+            })
+            .collect();
+        Model {
+            name: flat.name,
+            description: flat.description,
+            system,
+            experiment: flat.experiment,
+            parameters: flat.parameters,
+            sources,
+        }
+    }
+}
+
+impl Override {
+    /// Parses `name=expr` (as given to `-p`).
+    pub fn parse(s: &str) -> Result<Override, String> {
+        match s.split_once('=') {
+            Some((n, e)) if !n.trim().is_empty() && !e.trim().is_empty() => Ok(Override {
+                name: n.trim().to_string(),
+                expr: e.trim().to_string(),
+            }),
+            _ => Err(format!("expected `name=value`, got `{s}`")),
+        }
+    }
 }

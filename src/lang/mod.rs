@@ -1,10 +1,38 @@
 //! The netlist language: a syntactic subset of Modelica (see `docs/language.md`).
 //!
-//! text ──[`lexer`]──► tokens ──[`parser`]──► [`ast`] ──[`elaborate`]──► [`elaborate::FlatModel`]
-//! ──[`build`]──► `spindle_components::System`.
+//! ```text
+//! text ──lexer──► tokens ──parser──► ast ──elaborate──► FlatModel ──build──► System
+//! ```
+//! Every step keeps source spans so that errors name file, line and column.
 
 pub mod ast;
+pub mod build;
 pub mod diagnostics;
+pub mod elaborate;
+pub mod eval;
 pub mod lexer;
 pub mod parser;
 pub mod source;
+pub mod suggest;
+pub mod units;
+
+use std::path::Path;
+
+use spindle_components::System;
+
+pub use diagnostics::{Diagnostic, Diagnostics};
+pub use elaborate::FlatModel;
+
+use crate::model::Override;
+
+/// Parses, elaborates and builds: the flattened model (for listings) and its system.
+pub fn load(
+    file_name: &str,
+    text: &str,
+    search_dir: Option<&Path>,
+    overrides: &[Override],
+) -> Result<(FlatModel, System), Diagnostics> {
+    let flat = elaborate::elaborate(&elaborate::Library, file_name, text, search_dir, overrides)?;
+    let system = build::assemble(&flat)?;
+    Ok((flat, system))
+}

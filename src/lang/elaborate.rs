@@ -1,0 +1,1837 @@
+//! Elaboration: AST → [`FlatModel`]. Parameters are evaluated (any order, cycles
+//! detected), units checked against the block declarations, arrays and for-loops
+//! expanded, sub-models flattened with dotted names, and every connection resolved to
+//! scalar slots (through the inputs and outputs of sub-models) and checked for sizes,
+//! units, directions and double drivers. All errors are collected, not just the first.
+
+use std::collections::{BTreeMap, HashMap, HashSet};
+use std::path::{Path, PathBuf};
+use std::rc::Rc;
+
+use spindle_components::{Dimension, ParamKind, ParamSpec, ParamValue, Params, PortRef, PortSpec};
+
+use super::ast::*;
+use super::diagnostics::{Diagnostic, Diagnostics};
+use super::eval::{self, as_int, eval, Env, Val, Value};
+use super::parser::{parse_expr_file, parse_file};
+use super::source::{SourceMap, Span};
+use super::suggest::did_you_mean;
+use crate::model::{Experiment, ModelParameter, Override};
+
+/// Largest number of block instances (and of expanded connections) in one model.
+pub const MAX_INSTANCES: usize = 100_000;
+/// Deepest nesting of sub-models.
+pub const MAX_HIERARCHY: usize = 16;
+/// Deepest chain of parameter references (`a = b`, `b = c`, …).
+const MAX_PARAM_CHAIN: usize = 200;
+
+/// Where block types come from: the library, or a stand-in in tests.
+pub trait Catalog {
+    fn type_names(&self) -> Vec<String>;
+    fn params(&self, type_name: &str) -> Option<Vec<ParamSpec>>;
+    /// Builds the block with validated parameters to learn its (inputs, outputs).
+    fn ports(
+        &self,
+        type_name: &str,
+        params: &Params,
+    ) -> Result<(Vec<PortSpec>, Vec<PortSpec>), String>;
+}
+
+/// The block library of `spindle-components`.
+pub struct Library;
+
+impl Catalog for Library {
+    fn type_names(&self) -> Vec<String> {
+        spindle_components::library::all()
+            .map(|t| t.name.to_string())
+            .collect()
+    }
+    fn params(&self, type_name: &str) -> Option<Vec<ParamSpec>> {
+        spindle_components::library::find(type_name).map(|t| (t.params)())
+    }
+    fn ports(
+        &self,
+        type_name: &str,
+        params: &Params,
+    ) -> Result<(Vec<PortSpec>, Vec<PortSpec>), String> {
+        let t = spindle_components::library::find(type_name)
+            .ok_or_else(|| format!("unknown block type {type_name}"))?;
+        let built = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            (t.build)(params).map(|b| (b.inputs().to_vec(), b.outputs().to_vec()))
+        }));
+        match built {
+            Ok(r) => r,
+            Err(_) => Err(format!(
+                "internal error: building {type_name} panicked (please report this)"
+            )),
+        }
+    }
+}
+
+/// One block instance of the flattened model.
+#[derive(Clone, Debug)]
+pub struct FlatBlock {
+    /// Dotted, with 1-based array indices: `rotor`, `sensor[2]`, `axis.ctrl`.
+    pub name: String,
+    pub type_name: String,
+    pub description: String,
+    pub params: BTreeMap<String, ParamValue>,
+    pub specs: Vec<ParamSpec>,
+    pub inputs: Vec<PortSpec>,
+    pub outputs: Vec<PortSpec>,
+    pub span: Span,
+    /// Where each explicitly given parameter value was written.
+    pub param_spans: BTreeMap<String, Span>,
+}
+
+/// A top-level input or output.
+#[derive(Clone, Debug)]
+pub struct FlatIo {
+    pub name: String,
+    pub size: usize,
+    pub unit: String,
+    pub description: String,
+    pub start: f64,
+    pub span: Span,
+}
+
+/// A resolved connection between scalar slots or whole scalar ports.
+#[derive(Clone, Debug)]
+pub struct FlatConnection {
+    pub from: PortRef,
+    pub to: PortRef,
+    pub span: Span,
+}
+
+/// The elaborated model, ready to be assembled.
+#[derive(Debug)]
+pub struct FlatModel {
+    pub name: String,
+    pub description: String,
+    pub experiment: Experiment,
+    pub parameters: Vec<ModelParameter>,
+    pub blocks: Vec<FlatBlock>,
+    pub inputs: Vec<FlatIo>,
+    pub outputs: Vec<FlatIo>,
+    pub connections: Vec<FlatConnection>,
+    pub sources: SourceMap,
+    pub model_span: Span,
+}
+
+/// Parses and elaborates `text`; models used as components are looked up in the same
+/// text first, then as `<Name>.mo` in `search_dir`.
+pub fn elaborate(
+    catalog: &dyn Catalog,
+    file_name: &str,
+    text: &str,
+    search_dir: Option<&Path>,
+    overrides: &[Override],
+) -> Result<FlatModel, Diagnostics> {
+    let mut e = Elaborator {
+        catalog,
+        sm: SourceMap::default(),
+        search_dir: search_dir.map(Path::to_path_buf),
+        models: HashMap::new(),
+        missing: HashSet::new(),
+        diags: Vec::new(),
+        overrides: Vec::new(),
+        param_paths: Vec::new(),
+        nodes: Vec::new(),
+        blocks: Vec::new(),
+        inputs: Vec::new(),
+        outputs: Vec::new(),
+        parameters: Vec::new(),
+        experiment: None,
+        stack: Vec::new(),
+        instances: 0,
+        type_names: catalog.type_names(),
+    };
+    let path = Path::new(file_name);
+    let fid =
+        e.sm.add(file_name, text, path.exists().then(|| path.to_path_buf()));
+    let ast = parse_file(&e.sm, fid).map_err(|d| Diagnostics(vec![d]))?;
+    let stem = path
+        .file_stem()
+        .and_then(|s| s.to_str())
+        .unwrap_or("")
+        .to_string();
+    let mut main = None;
+    for m in &ast.models {
+        if e.models.contains_key(&m.name.name) {
+            let d = e.sm.diag(
+                m.name.span,
+                format!("model `{}` is defined twice in this file", m.name.name),
+                None,
+            );
+            e.diags.push(d);
+            continue;
+        }
+        let rc = Rc::new(m.clone());
+        if m.name.name == stem || main.is_none() || !ast.models.iter().any(|x| x.name.name == stem)
+        {
+            main = Some(rc.clone());
+        }
+        e.models.insert(m.name.name.clone(), rc);
+    }
+    let Some(main) = main else {
+        return Err(Diagnostics(e.diags));
+    };
+    for o in overrides {
+        let name = format!("-p {}", o.name);
+        let f = e.sm.add(&name, &o.expr, None);
+        match parse_expr_file(&e.sm, f) {
+            Ok(expr) => e.overrides.push(OverrideEntry {
+                path: o.name.trim().to_string(),
+                expr,
+                used: false,
+            }),
+            Err(d) => e.diags.push(d),
+        }
+    }
+    e.stack.push(main.name.name.clone());
+    e.instantiate(&main, &[String::new()], HashMap::new(), true);
+    for o in &e.overrides {
+        if !o.used {
+            let help = did_you_mean(&o.path, e.param_paths.iter().map(String::as_str));
+            let d = e.sm.diag(
+                o.expr.span,
+                format!("`-p {}`: the model has no parameter `{}`", o.path, o.path),
+                help,
+            );
+            e.diags.push(d);
+        }
+    }
+    let connections = e.resolve();
+    e.diags.retain(|d| !d.message.is_empty());
+    if !e.diags.is_empty() {
+        return Err(Diagnostics(e.diags));
+    }
+    Ok(FlatModel {
+        name: main.name.name.clone(),
+        description: main.description.clone(),
+        experiment: e.experiment.unwrap_or(Experiment {
+            start: 0.0,
+            stop: 1.0,
+            interval: 1.0 / 500.0,
+            tolerance: 1e-6,
+        }),
+        parameters: e.parameters,
+        blocks: e.blocks,
+        inputs: e.inputs,
+        outputs: e.outputs,
+        connections,
+        sources: e.sm,
+        model_span: main.name.span,
+    })
+}
+
+struct OverrideEntry {
+    path: String,
+    expr: Expr,
+    used: bool,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum NodeKind {
+    BlockIn {
+        block: String,
+        port: String,
+    },
+    BlockOut {
+        block: String,
+        port: String,
+    },
+    TopIn {
+        name: String,
+    },
+    TopOut {
+        name: String,
+    },
+    /// An input or output of a sub-model: passes its driver on.
+    Alias,
+}
+
+#[derive(Clone, Debug)]
+struct Node {
+    /// Display name: `lag.u`, `sensor[2].y[1]`, `axis.u`.
+    name: String,
+    kind: NodeKind,
+    /// 0-based element within a vector port (`None` for a scalar port).
+    elem: Option<usize>,
+    unit: Option<String>,
+    driver: Option<(usize, Span)>,
+    decl_span: Span,
+    /// Block inputs that need no connection.
+    has_default: bool,
+}
+
+/// A named port as seen from a connect statement.
+#[derive(Clone, Debug)]
+struct PortView {
+    name: String,
+    /// `true`: data flows into it from the enclosing scope's point of view (a sink).
+    sink: bool,
+    nodes: Vec<usize>,
+}
+
+#[derive(Clone, Debug)]
+enum Entity {
+    /// A block or sub-model instance (array: one port list per element).
+    Instance {
+        ports: Vec<Vec<PortView>>,
+        array: bool,
+    },
+    /// Own input or output.
+    Io(PortView),
+    /// A declaration that failed: references to it are silently skipped.
+    Broken,
+}
+
+struct Elaborator<'c> {
+    catalog: &'c dyn Catalog,
+    sm: SourceMap,
+    search_dir: Option<PathBuf>,
+    models: HashMap<String, Rc<ModelDef>>,
+    missing: HashSet<String>,
+    diags: Vec<Diagnostic>,
+    overrides: Vec<OverrideEntry>,
+    param_paths: Vec<String>,
+    nodes: Vec<Node>,
+    blocks: Vec<FlatBlock>,
+    inputs: Vec<FlatIo>,
+    outputs: Vec<FlatIo>,
+    parameters: Vec<ModelParameter>,
+    experiment: Option<Experiment>,
+    stack: Vec<String>,
+    instances: usize,
+    type_names: Vec<String>,
+}
+
+// ------------------------------------------------------------------ parameter scope
+
+#[derive(Clone, Debug)]
+enum Slot {
+    Pending,
+    InProgress,
+    Done(Value),
+    Failed,
+}
+
+#[derive(Clone, Debug)]
+struct ParamEntry {
+    decl: ParamDecl,
+    /// Value from the enclosing model's modifier.
+    given: Option<Value>,
+    /// Expression from `-p` (evaluated in this scope).
+    overridden: Option<Expr>,
+    slot: Slot,
+}
+
+/// The parameters of one model instance, evaluated lazily so that they may refer to
+/// each other in any order.
+struct Scope {
+    entries: Vec<ParamEntry>,
+    index: HashMap<String, usize>,
+    loop_vars: Vec<(String, f64)>,
+    chain: Vec<String>,
+    errors: Vec<Diagnostic>,
+}
+
+/// An error already reported elsewhere (filtered out at the end).
+fn silent() -> Diagnostic {
+    Diagnostic {
+        file: String::new(),
+        line: 0,
+        column: 0,
+        message: String::new(),
+        source_line: String::new(),
+        help: None,
+    }
+}
+
+impl Scope {
+    fn force(&mut self, i: usize, at: Span, sm: &SourceMap) -> Result<Value, Diagnostic> {
+        match &self.entries[i].slot {
+            Slot::Done(v) => return Ok(v.clone()),
+            Slot::Failed => return Err(silent()),
+            Slot::InProgress => {
+                let name = self.entries[i].decl.name.name.clone();
+                let start = self.chain.iter().position(|n| *n == name).unwrap_or(0);
+                let mut cycle: Vec<String> = self.chain[start..].to_vec();
+                cycle.push(name.clone());
+                return Err(sm.diag(
+                    at,
+                    format!(
+                        "parameter `{name}` depends on itself: {}",
+                        cycle.join(" → ")
+                    ),
+                    None,
+                ));
+            }
+            Slot::Pending => {}
+        }
+        if self.chain.len() >= MAX_PARAM_CHAIN {
+            return Err(sm.diag(at, "parameter references nested too deeply", None));
+        }
+        self.entries[i].slot = Slot::InProgress;
+        let name = self.entries[i].decl.name.name.clone();
+        self.chain.push(name);
+        // Loop variables are not visible in parameter declarations.
+        let saved_loops = std::mem::take(&mut self.loop_vars);
+        let r = self.compute(i, sm);
+        self.loop_vars = saved_loops;
+        self.chain.pop();
+        match r {
+            Ok(v) => {
+                self.entries[i].slot = Slot::Done(v.clone());
+                Ok(v)
+            }
+            Err(d) => {
+                self.entries[i].slot = Slot::Failed;
+                if !d.message.is_empty() {
+                    self.errors.push(d);
+                }
+                Err(silent())
+            }
+        }
+    }
+
+    fn compute(&mut self, i: usize, sm: &SourceMap) -> Result<Value, Diagnostic> {
+        let decl = self.entries[i].decl.clone();
+        let mut v = if let Some(e) = self.entries[i].overridden.clone() {
+            eval(&e, self, sm)?
+        } else if let Some(v) = self.entries[i].given.clone() {
+            v
+        } else if let Some(e) = &decl.value {
+            eval(e, self, sm)?
+        } else {
+            return Err(sm.diag(
+                decl.name.span,
+                format!("parameter `{}` has no value", decl.name.name),
+                Some(format!(
+                    "write `parameter … {} = value;` or give it with `-p`",
+                    decl.name.name
+                )),
+            ));
+        };
+        let vspan = decl
+            .value
+            .as_ref()
+            .map(|e| e.span)
+            .unwrap_or(decl.name.span);
+        // Declared unit attribute.
+        for a in &decl.attrs {
+            match a.name.name.as_str() {
+                "unit" => {
+                    let Val::Str(u) = eval(&a.value, self, sm)?.v else {
+                        return Err(sm.diag(a.value.span, "`unit` must be a string", None));
+                    };
+                    let d = Dimension::parse(&u).map_err(|m| sm.diag(a.value.span, m, None))?;
+                    match v.dim {
+                        Some(have) if have != d => {
+                            return Err(sm.diag(
+                                vspan,
+                                format!(
+                                    "parameter `{}`: expected {}, got {}",
+                                    decl.name.name,
+                                    d.describe(),
+                                    have.describe()
+                                ),
+                                None,
+                            ))
+                        }
+                        _ => v.dim = Some(d),
+                    }
+                }
+                "min" | "max" | "start" | "fixed" | "quantity" | "displayUnit" => {}
+                other => {
+                    return Err(sm.diag(
+                        a.name.span,
+                        format!("unknown attribute `{other}`"),
+                        did_you_mean(other, ["unit", "min", "max"]),
+                    ))
+                }
+            }
+        }
+        match decl.ty {
+            ParamType::Boolean => {
+                if !matches!(v.v, Val::Bool(_)) {
+                    return Err(sm.diag(
+                        vspan,
+                        format!(
+                            "`{}` is Boolean but its value is {}",
+                            decl.name.name,
+                            v.shape_name()
+                        ),
+                        None,
+                    ));
+                }
+            }
+            ParamType::Integer => {
+                as_int(sm, vspan, &v, &format!("`{}`", decl.name.name))?;
+            }
+            ParamType::Real => {
+                if matches!(v.v, Val::Bool(_) | Val::Str(_)) {
+                    return Err(sm.diag(
+                        vspan,
+                        format!(
+                            "`{}` is Real but its value is {}",
+                            decl.name.name,
+                            v.shape_name()
+                        ),
+                        None,
+                    ));
+                }
+            }
+        }
+        // Declared array sizes.
+        let mut sizes = Vec::new();
+        for d in &decl.dims {
+            let dv = eval(d, self, sm)?;
+            sizes.push((as_int(sm, d.span, &dv, "an array size")?, d.span));
+        }
+        let shape_ok = match (&v.v, sizes.as_slice()) {
+            (_, []) => !matches!(v.v, Val::Vector(_) | Val::Matrix(_)) || decl.dims.is_empty(),
+            (Val::Vector(x), [(n, _)]) => x.len() as i64 == *n,
+            (Val::Matrix(m), [(r, _), (c, _)]) => {
+                m.len() as i64 == *r && m.iter().all(|row| row.len() as i64 == *c)
+            }
+            _ => false,
+        };
+        if !shape_ok {
+            let want: Vec<String> = sizes.iter().map(|(n, _)| n.to_string()).collect();
+            return Err(sm.diag(
+                vspan,
+                format!(
+                    "`{}` is declared [{}] but its value is {}",
+                    decl.name.name,
+                    want.join(", "),
+                    v.shape_name()
+                ),
+                None,
+            ));
+        }
+        Ok(v)
+    }
+}
+
+impl Env for Scope {
+    fn lookup(
+        &mut self,
+        name: &str,
+        span: Span,
+        sm: &SourceMap,
+    ) -> Result<Option<Value>, Diagnostic> {
+        if let Some((_, v)) = self.loop_vars.iter().rev().find(|(n, _)| n == name) {
+            return Ok(Some(Value::num(*v, None)));
+        }
+        match self.index.get(name) {
+            Some(&i) => self.force(i, span, sm).map(Some),
+            None => Ok(None),
+        }
+    }
+    fn names(&self) -> Vec<String> {
+        self.loop_vars
+            .iter()
+            .map(|(n, _)| n.clone())
+            .chain(self.entries.iter().map(|e| e.decl.name.name.clone()))
+            .collect()
+    }
+}
+
+// ------------------------------------------------------------------ elaborator
+
+fn describe_bounds(spec: &ParamSpec) -> String {
+    let lo = if spec.min == f64::MIN_POSITIVE {
+        Some("> 0".to_string())
+    } else if spec.min.is_finite() {
+        Some(format!("≥ {}", spec.min))
+    } else {
+        None
+    };
+    let hi = spec.max.is_finite().then(|| format!("≤ {}", spec.max));
+    match (lo, hi) {
+        (Some(a), Some(b)) => format!("{a} and {b}"),
+        (Some(a), None) => a,
+        (None, Some(b)) => b,
+        (None, None) => "finite".into(),
+    }
+}
+
+/// The part of a modifier value that applies to element `k` of an array of `n`.
+fn element_value(v: &Value, k: usize, n: usize, each: bool, kind: Option<ParamKind>) -> Value {
+    if each {
+        return v.clone();
+    }
+    let split = match (&v.v, kind) {
+        (Val::Vector(x), Some(ParamKind::Real | ParamKind::Bool) | None) if x.len() == n => {
+            Some(Val::Num(x[k]))
+        }
+        (Val::Matrix(m), Some(ParamKind::Vector) | None) if m.len() == n => {
+            Some(Val::Vector(m[k].clone()))
+        }
+        _ => None,
+    };
+    match split {
+        Some(s) => Value { v: s, dim: v.dim },
+        None => v.clone(),
+    }
+}
+
+impl Elaborator<'_> {
+    fn err(&mut self, span: Span, msg: impl Into<String>, help: Option<String>) {
+        let d = self.sm.diag(span, msg, help);
+        self.diags.push(d);
+    }
+
+    fn push(&mut self, d: Diagnostic) {
+        if !d.message.is_empty() {
+            self.diags.push(d);
+        }
+    }
+
+    /// Finds a model by name: already loaded, else `<name>.mo` in the search directory.
+    fn find_model(&mut self, name: &str) -> Option<Rc<ModelDef>> {
+        if let Some(m) = self.models.get(name) {
+            return Some(m.clone());
+        }
+        if self.missing.contains(name) || name.contains('.') {
+            return None;
+        }
+        let dir = self.search_dir.clone()?;
+        let path = dir.join(format!("{name}.mo"));
+        let text = std::fs::read_to_string(&path).ok();
+        let Some(text) = text else {
+            self.missing.insert(name.to_string());
+            return None;
+        };
+        let fid = self
+            .sm
+            .add(&path.display().to_string(), &text, Some(path.clone()));
+        match parse_file(&self.sm, fid) {
+            Ok(ast) => {
+                for m in ast.models {
+                    self.models
+                        .entry(m.name.name.clone())
+                        .or_insert_with(|| Rc::new(m));
+                }
+            }
+            Err(d) => {
+                self.diags.push(d);
+                self.missing.insert(name.to_string());
+                return None;
+            }
+        }
+        let found = self.models.get(name).cloned();
+        if found.is_none() {
+            self.missing.insert(name.to_string());
+        }
+        found
+    }
+
+    /// Marks and returns the most specific matching `-p` override.
+    fn take_override(&mut self, keys: &[String]) -> Option<Expr> {
+        for k in keys {
+            if let Some(o) = self.overrides.iter_mut().find(|o| o.path == *k) {
+                o.used = true;
+                return Some(o.expr.clone());
+            }
+        }
+        None
+    }
+
+    fn new_node(
+        &mut self,
+        name: String,
+        kind: NodeKind,
+        elem: Option<usize>,
+        unit: Option<String>,
+        span: Span,
+        has_default: bool,
+    ) -> usize {
+        self.nodes.push(Node {
+            name,
+            kind,
+            elem,
+            unit,
+            driver: None,
+            decl_span: span,
+            has_default,
+        });
+        self.nodes.len() - 1
+    }
+
+    fn array_sizes(&mut self, dims: &[Expr], scope: &mut Scope) -> Option<Option<usize>> {
+        match dims {
+            [] => Some(None),
+            [d] => {
+                let v = eval(d, scope, &self.sm);
+                let v = match v {
+                    Ok(v) => v,
+                    Err(e) => {
+                        self.push(e);
+                        return None;
+                    }
+                };
+                match as_int(&self.sm, d.span, &v, "an array size") {
+                    Ok(n) if (0..=MAX_INSTANCES as i64).contains(&n) => Some(Some(n as usize)),
+                    Ok(n) => {
+                        self.err(
+                            d.span,
+                            format!("array size {n} is out of range 0..{MAX_INSTANCES}"),
+                            None,
+                        );
+                        None
+                    }
+                    Err(e) => {
+                        self.push(e);
+                        None
+                    }
+                }
+            }
+            [_, d, ..] => {
+                self.err(
+                    d.span,
+                    "only one-dimensional arrays of components and signals are supported",
+                    None,
+                );
+                None
+            }
+        }
+    }
+
+    /// Instantiates `def`. `prefixes` are the dotted prefixes under which `-p` may name
+    /// this instance's contents (most specific first; `[""]` at top level). Returns the
+    /// instance's inputs and outputs.
+    fn instantiate(
+        &mut self,
+        def: &Rc<ModelDef>,
+        prefixes: &[String],
+        given: HashMap<String, Value>,
+        top: bool,
+    ) -> Vec<PortView> {
+        let prefix = prefixes[0].clone();
+        // Parameters.
+        let mut scope = Scope {
+            entries: Vec::new(),
+            index: HashMap::new(),
+            loop_vars: Vec::new(),
+            chain: Vec::new(),
+            errors: Vec::new(),
+        };
+        let mut names: HashMap<String, Span> = HashMap::new();
+        for el in &def.elements {
+            if let Element::Parameter(p) = el {
+                if let Some(first) = names.insert(p.name.name.clone(), p.name.span) {
+                    self.err(
+                        p.name.span,
+                        format!("`{}` is declared twice", p.name.name),
+                        Some(format!("first declared on line {}", first.line)),
+                    );
+                    continue;
+                }
+                let keys: Vec<String> = prefixes
+                    .iter()
+                    .map(|pre| format!("{pre}{}", p.name.name))
+                    .collect();
+                self.param_paths.push(keys[0].clone());
+                let overridden = self.take_override(&keys);
+                scope.index.insert(p.name.name.clone(), scope.entries.len());
+                scope.entries.push(ParamEntry {
+                    decl: p.clone(),
+                    given: given.get(&p.name.name).cloned(),
+                    overridden,
+                    slot: Slot::Pending,
+                });
+            }
+        }
+        for i in 0..scope.entries.len() {
+            let span = scope.entries[i].decl.name.span;
+            let r = scope.force(i, span, &self.sm);
+            if let (true, Ok(v)) = (top, r) {
+                let decl = &scope.entries[i].decl;
+                let unit = decl
+                    .attrs
+                    .iter()
+                    .find(|a| a.name.name == "unit")
+                    .and_then(|a| match &a.value.kind {
+                        ExprKind::Str(s) => Some(s.clone()),
+                        _ => None,
+                    })
+                    .or_else(|| v.dim.map(|d| d.si_string()))
+                    .unwrap_or_default();
+                if let Some(value) = v.to_param() {
+                    self.parameters.push(ModelParameter {
+                        name: decl.name.name.clone(),
+                        value,
+                        unit,
+                        description: decl.description.clone(),
+                    });
+                }
+            }
+        }
+        let errs = std::mem::take(&mut scope.errors);
+        self.diags.extend(errs);
+
+        if top {
+            self.experiment(def, &mut scope);
+        }
+
+        // Components, inputs and outputs.
+        let mut entities: HashMap<String, Entity> = HashMap::new();
+        let mut interface = Vec::new();
+        for el in &def.elements {
+            let (name, span) = match el {
+                Element::Parameter(_) => continue,
+                Element::Component(c) => (&c.name.name, c.name.span),
+                Element::Io(io) => (&io.name.name, io.name.span),
+            };
+            if let Some(first) = names.insert(name.clone(), span) {
+                self.err(
+                    span,
+                    format!("`{name}` is declared twice"),
+                    Some(format!("first declared on line {}", first.line)),
+                );
+                continue;
+            }
+            match el {
+                Element::Component(c) => {
+                    let ent = self.component(c, prefixes, &mut scope);
+                    entities.insert(c.name.name.clone(), ent);
+                }
+                Element::Io(io) => {
+                    let ent = self.io(io, &prefix, top, &mut scope);
+                    if let Entity::Io(pv) = &ent {
+                        // Seen from outside, an input is a sink and an output a source.
+                        let mut outside = pv.clone();
+                        outside.sink = !pv.sink;
+                        interface.push(outside);
+                    }
+                    entities.insert(io.name.name.clone(), ent);
+                }
+                Element::Parameter(_) => {}
+            }
+        }
+        let errs = std::mem::take(&mut scope.errors);
+        self.diags.extend(errs);
+
+        // Equations.
+        let mut budget = MAX_INSTANCES;
+        for eq in &def.equations {
+            self.equation(eq, &entities, &mut scope, &mut budget, 0);
+        }
+        let errs = std::mem::take(&mut scope.errors);
+        self.diags.extend(errs);
+        interface
+    }
+
+    fn experiment(&mut self, def: &ModelDef, scope: &mut Scope) {
+        let mut x = Experiment {
+            start: 0.0,
+            stop: 1.0,
+            interval: f64::NAN,
+            tolerance: 1e-6,
+        };
+        let mut spans = HashMap::new();
+        const KNOWN: [&str; 4] = ["StartTime", "StopTime", "Interval", "Tolerance"];
+        for m in &def.experiment {
+            let v = match eval(&m.value, scope, &self.sm) {
+                Ok(v) => v,
+                Err(d) => {
+                    self.push(d);
+                    continue;
+                }
+            };
+            let name = m.name.name.as_str();
+            if !KNOWN.contains(&name) {
+                self.err(
+                    m.name.span,
+                    format!("unknown experiment setting `{name}`"),
+                    did_you_mean(name, KNOWN),
+                );
+                continue;
+            }
+            let want = if name == "Tolerance" {
+                Dimension::NONE
+            } else {
+                Dimension::TIME
+            };
+            let Val::Num(n) = v.v else {
+                self.err(m.value.span, format!("`{name}` must be a number"), None);
+                continue;
+            };
+            if let Some(d) = v.dim {
+                if d != want {
+                    self.err(
+                        m.value.span,
+                        format!(
+                            "`{name}`: expected {}, got {}",
+                            want.describe(),
+                            d.describe()
+                        ),
+                        None,
+                    );
+                    continue;
+                }
+            }
+            spans.insert(name, m.value.span);
+            match name {
+                "StartTime" => x.start = n,
+                "StopTime" => x.stop = n,
+                "Interval" => x.interval = n,
+                _ => x.tolerance = n,
+            }
+        }
+        let at = |k: &str| spans.get(k).copied().unwrap_or(def.name.span);
+        if x.stop <= x.start {
+            self.err(
+                at("StopTime"),
+                format!(
+                    "StopTime ({}) must be after StartTime ({})",
+                    x.stop, x.start
+                ),
+                None,
+            );
+        }
+        if x.interval.is_nan() {
+            x.interval = (x.stop - x.start) / 500.0;
+        } else if x.interval <= 0.0 {
+            self.err(at("Interval"), "Interval must be positive", None);
+        }
+        if !(x.tolerance > 0.0 && x.tolerance < 1.0) {
+            self.err(at("Tolerance"), "Tolerance must be between 0 and 1", None);
+        }
+        self.experiment = Some(x);
+    }
+
+    fn io(&mut self, io: &IoDecl, prefix: &str, top: bool, scope: &mut Scope) -> Entity {
+        let Some(size) = self.array_sizes(&io.dims, scope) else {
+            return Entity::Broken;
+        };
+        let mut unit = None;
+        let mut start = 0.0;
+        for a in &io.attrs {
+            let v = match eval(&a.value, scope, &self.sm) {
+                Ok(v) => v,
+                Err(d) => {
+                    self.push(d);
+                    continue;
+                }
+            };
+            match (a.name.name.as_str(), &v.v) {
+                ("unit", Val::Str(s)) => match Dimension::parse(s) {
+                    Ok(_) => unit = Some(s.clone()),
+                    Err(m) => self.err(a.value.span, m, None),
+                },
+                ("start", Val::Num(x)) if io.dir == Direction::Input => start = *x,
+                ("min" | "max" | "quantity" | "displayUnit", _) => {}
+                (other, _) => self.err(
+                    a.name.span,
+                    format!("unsupported attribute `{other}` here"),
+                    did_you_mean(other, ["unit", "start"]),
+                ),
+            }
+        }
+        let n = size.unwrap_or(1);
+        let flat = format!("{prefix}{}", io.name.name);
+        let mut nodes = Vec::new();
+        for k in 0..n {
+            let elem = size.map(|_| k);
+            let shown = match elem {
+                Some(k) => format!("{flat}[{}]", k + 1),
+                None => flat.clone(),
+            };
+            let kind = match (top, io.dir) {
+                (false, _) => NodeKind::Alias,
+                (true, Direction::Input) => NodeKind::TopIn { name: flat.clone() },
+                (true, Direction::Output) => NodeKind::TopOut { name: flat.clone() },
+            };
+            nodes.push(self.new_node(shown, kind, elem, unit.clone(), io.name.span, false));
+        }
+        if top {
+            let f = FlatIo {
+                name: flat.clone(),
+                size: n,
+                unit: unit.clone().unwrap_or_default(),
+                description: io.description.clone(),
+                start,
+                span: io.name.span,
+            };
+            match io.dir {
+                Direction::Input => self.inputs.push(f),
+                Direction::Output => self.outputs.push(f),
+            }
+        }
+        Entity::Io(PortView {
+            name: io.name.name.clone(),
+            // Inside the model, its own input is read (a source), its output written.
+            sink: io.dir == Direction::Output,
+            nodes,
+        })
+    }
+
+    fn component(&mut self, c: &ComponentDecl, prefixes: &[String], scope: &mut Scope) -> Entity {
+        let Some(size) = self.array_sizes(&c.dims, scope) else {
+            return Entity::Broken;
+        };
+        let n = size.unwrap_or(1);
+        if self.instances + n > MAX_INSTANCES {
+            self.err(
+                c.name.span,
+                format!("more than {MAX_INSTANCES} component instances"),
+                None,
+            );
+            return Entity::Broken;
+        }
+        self.instances += n;
+        // Modifier values, evaluated in the enclosing scope.
+        let mut mods: Vec<(Modifier, Value)> = Vec::new();
+        for m in &c.mods {
+            if mods.iter().any(|(x, _)| x.name.name == m.name.name) {
+                self.err(
+                    m.name.span,
+                    format!("`{}` is given twice", m.name.name),
+                    None,
+                );
+                continue;
+            }
+            match eval(&m.value, scope, &self.sm) {
+                Ok(v) => mods.push((m.clone(), v)),
+                Err(d) => {
+                    self.push(d);
+                    // Keep the name so that it is not reported as missing.
+                    mods.push((m.clone(), Value::num(f64::NAN, None)));
+                }
+            }
+        }
+        let errs = std::mem::take(&mut scope.errors);
+        self.diags.extend(errs);
+        let tname = c.type_name.name.clone();
+        if let Some(specs) = self.catalog.params(&tname) {
+            return self.block_instances(c, prefixes, &specs, &mods, size, scope);
+        }
+        if let Some(def) = self.find_model(&tname) {
+            return self.sub_instances(c, prefixes, &def, &mods, size);
+        }
+        let mut cands = self.type_names.clone();
+        cands.extend(self.models.keys().cloned());
+        let help = did_you_mean(&tname, cands.iter().map(String::as_str)).or_else(|| {
+            Some("`spindle blocks` lists the library; a model `X` is looked for in this file and in `X.mo` next to it".into())
+        });
+        self.err(
+            c.type_name.span,
+            format!("unknown block type `{tname}`"),
+            help,
+        );
+        Entity::Broken
+    }
+
+    fn instance_keys(prefixes: &[String], name: &str, idx: Option<usize>) -> Vec<String> {
+        let mut keys = Vec::new();
+        for p in prefixes {
+            if let Some(k) = idx {
+                keys.push(format!("{p}{name}[{}]", k + 1));
+            }
+            keys.push(format!("{p}{name}"));
+        }
+        keys
+    }
+
+    fn block_instances(
+        &mut self,
+        c: &ComponentDecl,
+        prefixes: &[String],
+        specs: &[ParamSpec],
+        mods: &[(Modifier, Value)],
+        size: Option<usize>,
+        scope: &mut Scope,
+    ) -> Entity {
+        for (m, _) in mods {
+            if !specs.iter().any(|s| s.name == m.name.name) {
+                let help = did_you_mean(&m.name.name, specs.iter().map(|s| s.name)).or_else(|| {
+                    let all: Vec<&str> = specs.iter().map(|s| s.name).collect();
+                    Some(format!("its parameters are: {}", all.join(", ")))
+                });
+                self.err(
+                    m.name.span,
+                    format!("`{}` has no parameter `{}`", c.type_name.name, m.name.name),
+                    help,
+                );
+            }
+        }
+        let n = size.unwrap_or(1);
+        let mut all_ports = Vec::new();
+        let mut ok = true;
+        for k in 0..n {
+            let idx = size.map(|_| k);
+            let inst_keys = Self::instance_keys(prefixes, &c.name.name, idx);
+            let flat = inst_keys[0].clone();
+            let mut values = BTreeMap::new();
+            let mut spans = BTreeMap::new();
+            let mut bad = false;
+            for spec in specs {
+                let path = format!("{flat}.{}", spec.name);
+                self.param_paths.push(path);
+                let keys: Vec<String> = inst_keys
+                    .iter()
+                    .map(|i| format!("{i}.{}", spec.name))
+                    .collect();
+                let (value, span) = if let Some(e) = self.take_override(&keys) {
+                    // Evaluated in the enclosing model's scope.
+                    match eval(&e, scope, &self.sm) {
+                        Ok(v) => (v, e.span),
+                        Err(d) => {
+                            self.push(d);
+                            let errs = std::mem::take(&mut scope.errors);
+                            self.diags.extend(errs);
+                            bad = true;
+                            continue;
+                        }
+                    }
+                } else if let Some((m, v)) = mods.iter().find(|(m, _)| m.name.name == spec.name) {
+                    if matches!(v.v, Val::Num(x) if x.is_nan()) {
+                        bad = true;
+                        continue;
+                    }
+                    (
+                        element_value(v, k, n, m.each || size.is_none(), Some(spec.kind)),
+                        m.value.span,
+                    )
+                } else {
+                    match &spec.default {
+                        Some(d) => {
+                            values.insert(spec.name.to_string(), d.clone());
+                            continue;
+                        }
+                        None => {
+                            self.err(
+                                c.name.span,
+                                format!(
+                                    "`{flat}` needs a value for parameter `{}` ({}, {})",
+                                    spec.name,
+                                    spec.description,
+                                    Dimension::parse(spec.unit)
+                                        .map(|d| d.describe())
+                                        .unwrap_or_else(|_| spec.unit.to_string())
+                                ),
+                                Some(format!("write `{}({} = …)`", c.name.name, spec.name)),
+                            );
+                            bad = true;
+                            continue;
+                        }
+                    }
+                };
+                match self.check_param(&flat, &c.type_name.name, spec, &value, span) {
+                    Ok(p) => {
+                        values.insert(spec.name.to_string(), p);
+                        spans.insert(spec.name.to_string(), span);
+                    }
+                    Err(d) => {
+                        self.diags.push(d);
+                        bad = true;
+                    }
+                }
+            }
+            if bad {
+                ok = false;
+                continue;
+            }
+            let params = Params {
+                values: values.clone(),
+            };
+            match self.catalog.ports(&c.type_name.name, &params) {
+                Ok((inputs, outputs)) => {
+                    let mut views = Vec::new();
+                    for (p, sink) in inputs
+                        .iter()
+                        .map(|p| (p, true))
+                        .chain(outputs.iter().map(|p| (p, false)))
+                    {
+                        let mut nodes = Vec::new();
+                        for e in 0..p.size {
+                            let elem = (p.size != 1).then_some(e);
+                            let shown = match elem {
+                                Some(e) => format!("{flat}.{}[{}]", p.name, e + 1),
+                                None => format!("{flat}.{}", p.name),
+                            };
+                            let kind = if sink {
+                                NodeKind::BlockIn {
+                                    block: flat.clone(),
+                                    port: p.name.clone(),
+                                }
+                            } else {
+                                NodeKind::BlockOut {
+                                    block: flat.clone(),
+                                    port: p.name.clone(),
+                                }
+                            };
+                            nodes.push(self.new_node(
+                                shown,
+                                kind,
+                                elem,
+                                Some(p.unit.clone()),
+                                c.name.span,
+                                p.default.is_some(),
+                            ));
+                        }
+                        views.push(PortView {
+                            name: p.name.clone(),
+                            sink,
+                            nodes,
+                        });
+                    }
+                    all_ports.push(views);
+                    self.blocks.push(FlatBlock {
+                        name: flat,
+                        type_name: c.type_name.name.clone(),
+                        description: c.description.clone(),
+                        params: values,
+                        specs: specs.to_vec(),
+                        inputs,
+                        outputs,
+                        span: c.name.span,
+                        param_spans: spans,
+                    });
+                }
+                Err(msg) => {
+                    self.err(
+                        c.name.span,
+                        format!("`{flat}` ({}): {msg}", c.type_name.name),
+                        None,
+                    );
+                    ok = false;
+                }
+            }
+        }
+        if !ok {
+            return Entity::Broken;
+        }
+        Entity::Instance {
+            ports: all_ports,
+            array: size.is_some(),
+        }
+    }
+
+    fn check_param(
+        &self,
+        inst: &str,
+        type_name: &str,
+        spec: &ParamSpec,
+        v: &Value,
+        span: Span,
+    ) -> Result<ParamValue, Diagnostic> {
+        let what = format!("parameter `{}` of `{inst}`", spec.name);
+        let shape_err = |want: &str| {
+            self.sm.diag(
+                span,
+                format!("{what}: expected {want}, got {}", v.shape_name()),
+                None,
+            )
+        };
+        let pv = match (spec.kind, &v.v) {
+            (ParamKind::Real, Val::Num(x)) => ParamValue::Real(*x),
+            (ParamKind::Bool, Val::Bool(b)) => ParamValue::Bool(*b),
+            (ParamKind::Vector, Val::Vector(x)) => ParamValue::Vector(x.clone()),
+            (ParamKind::Vector, Val::Matrix(m)) if m.len() == 1 => ParamValue::Vector(m[0].clone()),
+            (ParamKind::Vector, Val::Matrix(m)) if m.iter().all(|r| r.len() == 1) => {
+                ParamValue::Vector(m.iter().map(|r| r[0]).collect())
+            }
+            (ParamKind::Matrix, Val::Matrix(m)) => ParamValue::Matrix(m.clone()),
+            (ParamKind::Real, _) => return Err(shape_err("a number")),
+            (ParamKind::Bool, _) => return Err(shape_err("`true` or `false`")),
+            (ParamKind::Vector, _) => {
+                let mut d = shape_err("a vector such as `{1, 2}`");
+                if matches!(v.v, Val::Num(_)) {
+                    d.help = Some("write a one-element vector as `{x}`".into());
+                }
+                return Err(d);
+            }
+            (ParamKind::Matrix, _) => {
+                let mut d = shape_err("a matrix such as `[1, 2; 3, 4]`");
+                if matches!(v.v, Val::Vector(_)) {
+                    d.help = Some("write a row as `[1, 2]` and a column as `[1; 2]`".into());
+                }
+                return Err(d);
+            }
+        };
+        if spec.kind != ParamKind::Bool {
+            if let (Some(have), Ok(want)) = (v.dim, Dimension::parse(spec.unit)) {
+                if have != want {
+                    return Err(self.sm.diag(
+                        span,
+                        format!(
+                            "{what} ({type_name}): expected {}, got {}",
+                            want.describe(),
+                            have.describe()
+                        ),
+                        Some(format!(
+                            "`{}` is in {}; a plain number is taken as SI",
+                            spec.name, spec.unit
+                        )),
+                    ));
+                }
+            }
+            let elems: Vec<f64> = match &pv {
+                ParamValue::Real(x) => vec![*x],
+                ParamValue::Vector(x) => x.clone(),
+                ParamValue::Matrix(m) => m.iter().flatten().copied().collect(),
+                ParamValue::Bool(_) => Vec::new(),
+            };
+            if let Some(bad) = elems.iter().find(|x| !(**x >= spec.min && **x <= spec.max)) {
+                return Err(self.sm.diag(
+                    span,
+                    format!("{what} must be {}, got {bad}", describe_bounds(spec)),
+                    None,
+                ));
+            }
+        }
+        Ok(pv)
+    }
+
+    fn sub_instances(
+        &mut self,
+        c: &ComponentDecl,
+        prefixes: &[String],
+        def: &Rc<ModelDef>,
+        mods: &[(Modifier, Value)],
+        size: Option<usize>,
+    ) -> Entity {
+        let pnames: Vec<String> = def
+            .elements
+            .iter()
+            .filter_map(|e| match e {
+                Element::Parameter(p) => Some(p.name.name.clone()),
+                _ => None,
+            })
+            .collect();
+        for (m, _) in mods {
+            if !pnames.contains(&m.name.name) {
+                let help = did_you_mean(&m.name.name, pnames.iter().map(String::as_str));
+                self.err(
+                    m.name.span,
+                    format!(
+                        "model `{}` has no parameter `{}`",
+                        def.name.name, m.name.name
+                    ),
+                    help,
+                );
+            }
+        }
+        if self.stack.contains(&def.name.name) {
+            self.err(
+                c.type_name.span,
+                format!(
+                    "model `{}` contains itself ({} → {})",
+                    def.name.name,
+                    self.stack.join(" → "),
+                    def.name.name
+                ),
+                None,
+            );
+            return Entity::Broken;
+        }
+        if self.stack.len() >= MAX_HIERARCHY {
+            self.err(
+                c.type_name.span,
+                format!("models nested more than {MAX_HIERARCHY} deep"),
+                None,
+            );
+            return Entity::Broken;
+        }
+        let n = size.unwrap_or(1);
+        let mut all = Vec::new();
+        self.stack.push(def.name.name.clone());
+        for k in 0..n {
+            let idx = size.map(|_| k);
+            let keys = Self::instance_keys(prefixes, &c.name.name, idx);
+            let sub_prefixes: Vec<String> = keys.iter().map(|k| format!("{k}.")).collect();
+            let mut given = HashMap::new();
+            for (m, v) in mods {
+                if matches!(v.v, Val::Num(x) if x.is_nan()) {
+                    continue;
+                }
+                given.insert(
+                    m.name.name.clone(),
+                    element_value(v, k, n, m.each || size.is_none(), None),
+                );
+            }
+            let before = self.diags.len();
+            let ports = self.instantiate(def, &sub_prefixes, given, false);
+            // Errors inside a sub-model also point at the instance that uses it.
+            for d in &mut self.diags[before..] {
+                if d.help.is_none() && !d.message.is_empty() {
+                    d.help = Some(format!(
+                        "in `{}` (model `{}`, line {})",
+                        keys[0], def.name.name, c.name.span.line
+                    ));
+                }
+            }
+            all.push(ports);
+        }
+        self.stack.pop();
+        Entity::Instance {
+            ports: all,
+            array: size.is_some(),
+        }
+    }
+
+    fn equation(
+        &mut self,
+        eq: &Equation,
+        entities: &HashMap<String, Entity>,
+        scope: &mut Scope,
+        budget: &mut usize,
+        depth: usize,
+    ) {
+        match eq {
+            Equation::Connect { a, b, span } => {
+                if *budget == 0 {
+                    return;
+                }
+                *budget -= 1;
+                if *budget == 0 {
+                    self.err(
+                        *span,
+                        format!("more than {MAX_INSTANCES} connections"),
+                        None,
+                    );
+                    return;
+                }
+                let ra = self.endpoint(a, entities, scope);
+                let rb = self.endpoint(b, entities, scope);
+                if let (Some(x), Some(y)) = (ra, rb) {
+                    self.connect(x, y, a, b, *span);
+                }
+            }
+            Equation::For {
+                var,
+                range,
+                body,
+                span,
+            } => {
+                if depth > super::parser::MAX_DEPTH {
+                    self.err(*span, "for-loops nested too deeply", None);
+                    return;
+                }
+                let vals = match &range.kind {
+                    ExprKind::Range(a, st, b) => {
+                        let r = (|| -> Result<Vec<f64>, Diagnostic> {
+                            let av = eval(a, scope, &self.sm)?;
+                            let sv = match st {
+                                Some(s) => Some(eval(s, scope, &self.sm)?),
+                                None => None,
+                            };
+                            let bv = eval(b, scope, &self.sm)?;
+                            eval::range_values(&self.sm, range.span, &av, sv.as_ref(), &bv)
+                        })();
+                        r
+                    }
+                    _ => match eval(range, scope, &self.sm) {
+                        Ok(Value {
+                            v: Val::Vector(v), ..
+                        }) => Ok(v),
+                        Ok(v) => Err(self.sm.diag(
+                            range.span,
+                            format!(
+                                "a for-loop needs a range `1:n` or a vector, got {}",
+                                v.shape_name()
+                            ),
+                            None,
+                        )),
+                        Err(d) => Err(d),
+                    },
+                };
+                let vals = match vals {
+                    Ok(v) => v,
+                    Err(d) => {
+                        self.push(d);
+                        return;
+                    }
+                };
+                for x in vals {
+                    if *budget == 0 {
+                        return;
+                    }
+                    scope.loop_vars.push((var.name.clone(), x));
+                    for e in body {
+                        self.equation(e, entities, scope, budget, depth + 1);
+                    }
+                    scope.loop_vars.pop();
+                }
+            }
+        }
+    }
+
+    fn index_of(&mut self, e: &Expr, scope: &mut Scope, len: usize, what: &str) -> Option<usize> {
+        let v = match eval(e, scope, &self.sm) {
+            Ok(v) => v,
+            Err(d) => {
+                self.push(d);
+                return None;
+            }
+        };
+        match as_int(&self.sm, e.span, &v, "an index") {
+            Ok(i) if i >= 1 && i as usize <= len => Some(i as usize - 1),
+            Ok(i) => {
+                self.err(
+                    e.span,
+                    format!("index {i} is out of range for `{what}` (1..{len})"),
+                    None,
+                );
+                None
+            }
+            Err(d) => {
+                self.push(d);
+                None
+            }
+        }
+    }
+
+    /// Resolves one side of a connect to scalar nodes; `None` after reporting an error.
+    fn endpoint(
+        &mut self,
+        r: &CompRef,
+        entities: &HashMap<String, Entity>,
+        scope: &mut Scope,
+    ) -> Option<(PortView, String)> {
+        let head = &r.parts[0];
+        let Some(ent) = entities.get(&head.name.name) else {
+            let is_param = scope.index.contains_key(&head.name.name);
+            let help = if is_param {
+                Some(format!(
+                    "`{}` is a parameter; connect ports such as `block.y`",
+                    head.name.name
+                ))
+            } else {
+                did_you_mean(&head.name.name, entities.keys().map(String::as_str))
+            };
+            self.err(
+                head.name.span,
+                format!("unknown component `{}`", head.name.name),
+                help,
+            );
+            return None;
+        };
+        match ent {
+            Entity::Broken => None,
+            Entity::Io(pv) => {
+                if r.parts.len() > 1 {
+                    self.err(
+                        r.parts[1].name.span,
+                        format!("`{}` is a signal and has no ports", head.name.name),
+                        None,
+                    );
+                    return None;
+                }
+                self.select(
+                    pv,
+                    &head.subs,
+                    scope,
+                    head.name.name.clone(),
+                    head.name.span,
+                )
+            }
+            Entity::Instance { ports, array } => {
+                let k = match (array, head.subs.as_slice()) {
+                    (true, [i]) => self.index_of(i, scope, ports.len(), &head.name.name)?,
+                    (false, []) => 0,
+                    (true, []) => {
+                        self.err(
+                            head.name.span,
+                            format!(
+                                "`{}` is an array: write `{}[i]`",
+                                head.name.name, head.name.name
+                            ),
+                            None,
+                        );
+                        return None;
+                    }
+                    (true, _) | (false, _) => {
+                        self.err(
+                            head.name.span,
+                            format!("wrong subscripts on `{}`", head.name.name),
+                            None,
+                        );
+                        return None;
+                    }
+                };
+                let Some(part) = r.parts.get(1) else {
+                    let names: Vec<&str> = ports
+                        .first()
+                        .map(|p| p.iter().map(|v| v.name.as_str()).collect())
+                        .unwrap_or_default();
+                    self.err(
+                        r.span,
+                        format!("connect needs a port: `{}.<port>`", head.name.name),
+                        Some(format!("its ports are: {}", names.join(", "))),
+                    );
+                    return None;
+                };
+                if r.parts.len() > 2 {
+                    self.err(r.parts[2].name.span, "only ports of direct components can be connected; give the sub-model an input or output", None);
+                    return None;
+                }
+                let inst_ports = &ports[k];
+                let Some(pv) = inst_ports.iter().find(|p| p.name == part.name.name) else {
+                    let help =
+                        did_you_mean(&part.name.name, inst_ports.iter().map(|p| p.name.as_str()))
+                            .or_else(|| {
+                                let names: Vec<&str> =
+                                    inst_ports.iter().map(|p| p.name.as_str()).collect();
+                                Some(format!("its ports are: {}", names.join(", ")))
+                            });
+                    self.err(
+                        part.name.span,
+                        format!("`{}` has no port `{}`", head.name.name, part.name.name),
+                        help,
+                    );
+                    return None;
+                };
+                let shown = if *array {
+                    format!("{}[{}].{}", head.name.name, k + 1, pv.name)
+                } else {
+                    format!("{}.{}", head.name.name, pv.name)
+                };
+                self.select(pv, &part.subs, scope, shown, part.name.span)
+            }
+        }
+    }
+
+    fn select(
+        &mut self,
+        pv: &PortView,
+        subs: &[Expr],
+        scope: &mut Scope,
+        shown: String,
+        span: Span,
+    ) -> Option<(PortView, String)> {
+        match subs {
+            [] => Some((pv.clone(), shown)),
+            [i] => {
+                let k = self.index_of(i, scope, pv.nodes.len(), &shown)?;
+                let mut one = pv.clone();
+                one.nodes = vec![pv.nodes[k]];
+                Some((one, format!("{shown}[{}]", k + 1)))
+            }
+            _ => {
+                self.err(span, format!("`{shown}` takes one subscript"), None);
+                None
+            }
+        }
+    }
+
+    fn connect(
+        &mut self,
+        a: (PortView, String),
+        b: (PortView, String),
+        ra: &CompRef,
+        rb: &CompRef,
+        span: Span,
+    ) {
+        let ((src, sname), (dst, dname)) = match (a.0.sink, b.0.sink) {
+            (false, true) => (a, b),
+            (true, false) => (b, a),
+            (s, _) => {
+                let what = if s { "inputs" } else { "outputs" };
+                self.err(
+                    rb.span,
+                    format!("cannot connect two {what}: `{}` and `{}`", a.1, b.1),
+                    Some(
+                        "connect an output (or a model input) to an input (or a model output)"
+                            .into(),
+                    ),
+                );
+                let _ = ra;
+                return;
+            }
+        };
+        if src.nodes.len() != dst.nodes.len() {
+            self.err(
+                span,
+                format!(
+                    "size mismatch: `{sname}` has {} element(s), `{dname}` has {}",
+                    src.nodes.len(),
+                    dst.nodes.len()
+                ),
+                Some("connect single elements with `a.y[i]`".into()),
+            );
+            return;
+        }
+        // Units.
+        if let (Some(su), Some(du)) = (
+            src.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
+            dst.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
+        ) {
+            if let (Ok(x), Ok(y)) = (Dimension::parse(&su), Dimension::parse(&du)) {
+                if x != y {
+                    self.err(
+                        span,
+                        format!(
+                            "unit mismatch: `{sname}` is {} but `{dname}` is {}",
+                            x.describe(),
+                            y.describe()
+                        ),
+                        None,
+                    );
+                    return;
+                }
+            }
+        }
+        for (s, d) in src.nodes.iter().zip(&dst.nodes) {
+            if let Some((first, fspan)) = self.nodes[*d].driver {
+                let help = Some(format!(
+                    "it is already driven by `{}` (line {})",
+                    self.nodes[first].name, fspan.line
+                ));
+                let msg = format!(
+                    "`{}` has two drivers: `{}` and `{}`",
+                    self.nodes[*d].name, self.nodes[first].name, self.nodes[*s].name
+                );
+                self.err(span, msg, help);
+                return;
+            }
+            self.nodes[*d].driver = Some((*s, span));
+        }
+    }
+
+    fn port_ref(&self, n: usize) -> PortRef {
+        let node = &self.nodes[n];
+        match &node.kind {
+            NodeKind::BlockIn { block, port } | NodeKind::BlockOut { block, port } => PortRef {
+                instance: block.clone(),
+                port: Some(port.clone()),
+                element: node.elem,
+            },
+            NodeKind::TopIn { name } | NodeKind::TopOut { name } => PortRef {
+                instance: name.clone(),
+                port: None,
+                element: node.elem,
+            },
+            NodeKind::Alias => PortRef::top(&node.name),
+        }
+    }
+
+    /// Follows drivers through sub-model inputs and outputs to real sources.
+    fn resolve(&mut self) -> Vec<FlatConnection> {
+        let mut out = Vec::new();
+        let mut reported: HashSet<usize> = HashSet::new();
+        let mut unconnected: HashSet<String> = HashSet::new();
+        for i in 0..self.nodes.len() {
+            let is_sink = matches!(
+                self.nodes[i].kind,
+                NodeKind::BlockIn { .. } | NodeKind::TopOut { .. }
+            );
+            if !is_sink {
+                continue;
+            }
+            let Some((mut cur, span)) = self.nodes[i].driver else {
+                if self.nodes[i].has_default {
+                    continue;
+                }
+                let what = match self.nodes[i].kind {
+                    NodeKind::TopOut { .. } => "output",
+                    _ => "input",
+                };
+                // One message per port, not per element.
+                let port_name = match self.nodes[i].elem {
+                    Some(_) => self.nodes[i]
+                        .name
+                        .rsplit_once('[')
+                        .map(|x| x.0.to_string())
+                        .unwrap_or_default(),
+                    None => self.nodes[i].name.clone(),
+                };
+                if unconnected.insert(port_name.clone()) {
+                    let d = self.sm.diag(
+                        self.nodes[i].decl_span,
+                        format!("{what} `{port_name}` is not connected"),
+                        Some(format!(
+                            "add `connect(…, {port_name});` in the equation section"
+                        )),
+                    );
+                    self.diags.push(d);
+                }
+                continue;
+            };
+            let mut steps = 0;
+            let mut ok = true;
+            while self.nodes[cur].kind == NodeKind::Alias {
+                steps += 1;
+                match self.nodes[cur].driver {
+                    Some((d, _)) if steps <= self.nodes.len() => cur = d,
+                    Some(_) => {
+                        if reported.insert(cur) {
+                            let d = self.sm.diag(
+                                span,
+                                format!(
+                                    "connections around `{}` form a loop with no source",
+                                    self.nodes[cur].name
+                                ),
+                                None,
+                            );
+                            self.diags.push(d);
+                        }
+                        ok = false;
+                        break;
+                    }
+                    None => {
+                        if reported.insert(cur) {
+                            let d = self.sm.diag(
+                                self.nodes[cur].decl_span,
+                                format!("`{}` is not connected", self.nodes[cur].name),
+                                Some(format!(
+                                    "connect something to `{}` where the sub-model is used",
+                                    self.nodes[cur].name
+                                )),
+                            );
+                            self.diags.push(d);
+                        }
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if !ok {
+                continue;
+            }
+            // Infer units of top-level I/O declared without one.
+            if let NodeKind::TopIn { .. } = self.nodes[cur].kind {
+                if self.nodes[cur].unit.is_none() {
+                    self.nodes[cur].unit = self.nodes[i].unit.clone();
+                }
+            }
+            if let NodeKind::TopOut { .. } = self.nodes[i].kind {
+                if self.nodes[i].unit.is_none() {
+                    self.nodes[i].unit = self.nodes[cur].unit.clone();
+                }
+            }
+            out.push(FlatConnection {
+                from: self.port_ref(cur),
+                to: self.port_ref(i),
+                span,
+            });
+        }
+        out.sort_by_key(|c| (c.span.file, c.span.start));
+        // Units of top-level I/O for the assembly.
+        let mut units: HashMap<String, String> = HashMap::new();
+        for n in &self.nodes {
+            if let (NodeKind::TopIn { name } | NodeKind::TopOut { name }, Some(u)) =
+                (&n.kind, &n.unit)
+            {
+                units.entry(name.clone()).or_insert_with(|| u.clone());
+            }
+        }
+        for io in self.inputs.iter_mut().chain(self.outputs.iter_mut()) {
+            if io.unit.is_empty() {
+                if let Some(u) = units.get(&io.name) {
+                    io.unit = u.clone();
+                }
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+#[path = "elaborate_tests.rs"]
+mod tests;
