@@ -19,9 +19,9 @@ pub mod sensors;
 pub mod signals;
 pub mod vehicle;
 
-pub use assembly::{Assembly, AssemblyError, PortRef, System};
+pub use assembly::{Assembly, AssemblyError, ParamInfo, PortRef, System, VariableInfo};
 pub use block::{Block, BlockJacobian, BlockType, Feedthrough, PortSpec, StateSpec};
 pub use params::{ParamKind, ParamSpec, ParamValue, Params};
-pub use simulation::{SimError, Simulation, TimeSeries};
-pub use testbench::{Signal, TestBench};
+pub use simulation::{EventRecord, SimError, Simulation, SimulationSnapshot, TimeSeries};
+pub use testbench::{BenchError, Complex, Linearization, Signal, TestBench};
 pub use units::Dimension;

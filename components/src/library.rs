@@ -1,7 +1,15 @@
 //! The block library registry: every block type, by Modelica-style class name.
 //! `spindle blocks` and `spindle doc` are generated from this, never from a copy.
+//!
+//! Also the parameter validation shared by [`crate::Assembly::add_from_library`],
+//! [`crate::System::set_parameter`] and the TestBench, and the nearest-name suggestion
+//! used by every "unknown name" error.
 
-use crate::block::BlockType;
+use std::collections::BTreeMap;
+
+use crate::assembly::AssemblyError;
+use crate::block::{Block, BlockType};
+use crate::params::{ParamKind, ParamSpec, ParamValue, Params};
 
 /// All block types, grouped by domain module.
 pub fn all() -> impl Iterator<Item = &'static BlockType> {
@@ -20,4 +28,261 @@ pub fn all() -> impl Iterator<Item = &'static BlockType> {
 /// The block type with this exact class name.
 pub fn find(name: &str) -> Option<&'static BlockType> {
     all().find(|t| t.name == name)
+}
+
+/// The library class name closest to `name` (by edit distance, also trying the last
+/// dotted segment so that `FirstOrder` suggests `Blocks.Continuous.FirstOrder`).
+pub fn suggest_type(name: &str) -> Option<String> {
+    if let Some(t) = all().find(|t| t.name.rsplit('.').next() == Some(name)) {
+        return Some(t.name.to_string());
+    }
+    nearest(name, all().map(|t| t.name))
+}
+
+/// Levenshtein distance (on chars), case-insensitive for letters.
+pub fn edit_distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().flat_map(char::to_lowercase).collect();
+    let b: Vec<char> = b.chars().flat_map(char::to_lowercase).collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    let mut cur = vec![0; b.len() + 1];
+    for (i, ca) in a.iter().enumerate() {
+        cur[0] = i + 1;
+        for (j, cb) in b.iter().enumerate() {
+            let sub = prev[j] + usize::from(ca != cb);
+            cur[j + 1] = sub.min(prev[j + 1] + 1).min(cur[j] + 1);
+        }
+        std::mem::swap(&mut prev, &mut cur);
+    }
+    prev[b.len()]
+}
+
+/// The candidate nearest to `name`, if it is plausibly a typo of it (distance at most
+/// a third of the longer name, at least 1; or a case-insensitive match; or one is a
+/// prefix of the other).
+pub fn nearest<'a>(name: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<String> {
+    let mut best: Option<(usize, &str)> = None;
+    for c in candidates {
+        let d = edit_distance(name, c);
+        if best.is_none_or(|(bd, _)| d < bd) {
+            best = Some((d, c));
+        }
+    }
+    let (d, c) = best?;
+    let limit = (name.chars().count().max(c.chars().count()) / 3).max(1);
+    let prefix = !name.is_empty()
+        && (c.to_lowercase().starts_with(&name.to_lowercase())
+            || name.to_lowercase().starts_with(&c.to_lowercase()));
+    (d <= limit || prefix).then(|| c.to_string())
+}
+
+fn perr(instance: &str, parameter: &str, message: String) -> AssemblyError {
+    AssemblyError::Parameter {
+        instance: instance.into(),
+        parameter: parameter.into(),
+        message,
+    }
+}
+
+/// Checks user values against a block type's declarations and fills in defaults:
+/// unknown names (with a suggestion), missing required values, kind and shape (a real
+/// is accepted where a vector is expected; matrices must be rectangular), finiteness
+/// and range of every element. Every problem is reported, each naming the instance and
+/// the parameter.
+pub fn validate_params(
+    instance: &str,
+    specs: &[ParamSpec],
+    given: &BTreeMap<String, ParamValue>,
+) -> Result<Params, Vec<AssemblyError>> {
+    let mut errors = Vec::new();
+    for name in given.keys() {
+        if !specs.iter().any(|s| s.name == name) {
+            let msg = match nearest(name, specs.iter().map(|s| s.name)) {
+                Some(s) => format!("unknown parameter; did you mean `{s}`?"),
+                None if specs.is_empty() => "unknown parameter (this block has none)".into(),
+                None => format!(
+                    "unknown parameter; the parameters are {}",
+                    specs.iter().map(|s| s.name).collect::<Vec<_>>().join(", ")
+                ),
+            };
+            errors.push(perr(instance, name, msg));
+        }
+    }
+    let mut params = Params::default();
+    for spec in specs {
+        let value = match given.get(spec.name) {
+            Some(v) => v.clone(),
+            None => match &spec.default {
+                Some(d) => d.clone(),
+                None => {
+                    errors.push(perr(
+                        instance,
+                        spec.name,
+                        format!(
+                            "has no default and must be given: {} ({})",
+                            spec.kind, spec.description
+                        ),
+                    ));
+                    continue;
+                }
+            },
+        };
+        match check_value(spec, value) {
+            Ok(v) => {
+                params.values.insert(spec.name.to_string(), v);
+            }
+            Err(m) => errors.push(perr(instance, spec.name, m)),
+        }
+    }
+    if errors.is_empty() {
+        Ok(params)
+    } else {
+        Err(errors)
+    }
+}
+
+/// Kind coercion, shape, finiteness and range of one value.
+pub fn check_value(spec: &ParamSpec, value: ParamValue) -> Result<ParamValue, String> {
+    let value = match (spec.kind, value) {
+        (ParamKind::Real, v @ ParamValue::Real(_)) => v,
+        (ParamKind::Bool, v @ ParamValue::Bool(_)) => v,
+        (ParamKind::Vector, v @ ParamValue::Vector(_)) => v,
+        (ParamKind::Vector, ParamValue::Real(x)) => ParamValue::Vector(vec![x]),
+        (ParamKind::Matrix, ParamValue::Matrix(m)) => {
+            if let Some(r) = m.iter().position(|r| r.len() != m[0].len()) {
+                return Err(format!(
+                    "matrix rows have different lengths (row 1 has {}, row {} has {})",
+                    m[0].len(),
+                    r + 1,
+                    m[r].len()
+                ));
+            }
+            ParamValue::Matrix(m)
+        }
+        (ParamKind::Matrix, ParamValue::Vector(v)) if v.is_empty() => ParamValue::Matrix(vec![]),
+        (kind, v) => {
+            return Err(format!("expected {kind}, got {} `{v}`", v.kind()));
+        }
+    };
+    if spec.kind == ParamKind::Bool {
+        return Ok(value);
+    }
+    for (i, x) in value.elements().into_iter().enumerate() {
+        let at = if spec.kind == ParamKind::Real {
+            String::new()
+        } else {
+            format!(" (element {})", i + 1)
+        };
+        if !x.is_finite() {
+            return Err(format!("value {x}{at} is not a finite number"));
+        }
+        if x < spec.min || x > spec.max {
+            let range = match (spec.min.is_finite(), spec.max.is_finite()) {
+                (true, true) => format!("between {} and {}", spec.min, spec.max),
+                (true, false) if spec.min == f64::MIN_POSITIVE => "positive".to_string(),
+                (true, false) => format!("at least {}", spec.min),
+                (false, true) => format!("at most {}", spec.max),
+                (false, false) => unreachable!("no finite bound excludes a finite value"),
+            };
+            let unit = if spec.unit.is_empty() || spec.unit == "1" {
+                String::new()
+            } else {
+                format!(" {}", spec.unit)
+            };
+            return Err(format!(
+                "value {x}{unit}{at} is out of range: must be {range}"
+            ));
+        }
+    }
+    Ok(value)
+}
+
+/// Validates and builds a library block. A message returned by the type's `build`
+/// that starts with `name: ` (a declared parameter) is attributed to that parameter.
+pub fn instantiate(
+    instance: &str,
+    ty: &BlockType,
+    given: &BTreeMap<String, ParamValue>,
+) -> Result<Box<dyn Block>, Vec<AssemblyError>> {
+    let specs = (ty.params)();
+    let params = validate_params(instance, &specs, given)?;
+    (ty.build)(&params).map_err(|m| vec![build_error(instance, &specs, m)])
+}
+
+fn build_error(instance: &str, specs: &[ParamSpec], m: String) -> AssemblyError {
+    if let Some((p, rest)) = m.split_once(": ") {
+        if specs.iter().any(|s| s.name == p) {
+            return perr(instance, p, rest.to_string());
+        }
+    }
+    perr(instance, "", m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn suggests_near_names() {
+        assert_eq!(edit_distance("kitten", "sitting"), 3);
+        assert_eq!(nearest("uMaxx", ["uMax", "uMin"]), Some("uMax".into()));
+        assert_eq!(nearest("zzzzzz", ["k", "T"]), None);
+        assert_eq!(
+            suggest_type("FirstOrder"),
+            Some("Blocks.Continuous.FirstOrder".into())
+        );
+        assert_eq!(
+            suggest_type("Blocks.Continuous.FirstOrdr"),
+            Some("Blocks.Continuous.FirstOrder".into())
+        );
+    }
+
+    #[test]
+    fn validation_reports_every_problem() {
+        let specs = vec![
+            ParamSpec::real("k", "1", 1.0, "gain"),
+            ParamSpec::real("T", "s", 1.0, "time constant").positive(),
+            ParamSpec::vector("b", "", vec![1.0], "numerator"),
+            ParamSpec::real("m", "kg", 0.0, "mass").required(),
+        ];
+        let mut given = BTreeMap::new();
+        given.insert("T".to_string(), ParamValue::Real(-1.0));
+        given.insert("kk".to_string(), ParamValue::Real(1.0));
+        given.insert("b".to_string(), ParamValue::Vector(vec![1.0, f64::NAN]));
+        let errs = validate_params("lag", &specs, &given).unwrap_err();
+        let text: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+        assert_eq!(errs.len(), 4, "{text:#?}");
+        assert!(text
+            .iter()
+            .any(|t| t.contains("`lag`") && t.contains("kk") && t.contains("did you mean `k`")));
+        assert!(text
+            .iter()
+            .any(|t| t.contains("T") && t.contains("positive")));
+        assert!(text
+            .iter()
+            .any(|t| t.contains("b") && t.contains("not a finite")));
+        assert!(text
+            .iter()
+            .any(|t| t.contains("`m`") && t.contains("must be given")));
+    }
+
+    #[test]
+    fn fills_defaults_and_coerces_scalars_to_vectors() {
+        let specs = vec![
+            ParamSpec::real("k", "1", 2.0, "gain"),
+            ParamSpec::vector("b", "", vec![1.0], "numerator"),
+        ];
+        let mut given = BTreeMap::new();
+        given.insert("b".to_string(), ParamValue::Real(3.0));
+        let p = validate_params("g", &specs, &given).unwrap();
+        assert_eq!(p.real("k"), 2.0);
+        assert_eq!(p.vector("b"), &[3.0]);
+        let mut bad = BTreeMap::new();
+        bad.insert("k".to_string(), ParamValue::Vector(vec![1.0, 2.0]));
+        let e = validate_params("g", &specs, &bad).unwrap_err();
+        assert!(
+            e[0].to_string().contains("expected a real number"),
+            "{}",
+            e[0]
+        );
+    }
 }

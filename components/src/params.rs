@@ -14,6 +14,103 @@ pub enum ParamValue {
     Matrix(Vec<Vec<f64>>),
 }
 
+impl From<f64> for ParamValue {
+    fn from(v: f64) -> Self {
+        ParamValue::Real(v)
+    }
+}
+impl From<bool> for ParamValue {
+    fn from(v: bool) -> Self {
+        ParamValue::Bool(v)
+    }
+}
+impl From<Vec<f64>> for ParamValue {
+    fn from(v: Vec<f64>) -> Self {
+        ParamValue::Vector(v)
+    }
+}
+impl From<&[f64]> for ParamValue {
+    fn from(v: &[f64]) -> Self {
+        ParamValue::Vector(v.to_vec())
+    }
+}
+impl<const N: usize> From<[f64; N]> for ParamValue {
+    fn from(v: [f64; N]) -> Self {
+        ParamValue::Vector(v.to_vec())
+    }
+}
+impl From<Vec<Vec<f64>>> for ParamValue {
+    fn from(v: Vec<Vec<f64>>) -> Self {
+        ParamValue::Matrix(v)
+    }
+}
+impl<const R: usize, const C: usize> From<[[f64; C]; R]> for ParamValue {
+    fn from(v: [[f64; C]; R]) -> Self {
+        ParamValue::Matrix(v.iter().map(|r| r.to_vec()).collect())
+    }
+}
+
+impl ParamValue {
+    pub fn kind(&self) -> ParamKind {
+        match self {
+            ParamValue::Real(_) => ParamKind::Real,
+            ParamValue::Bool(_) => ParamKind::Bool,
+            ParamValue::Vector(_) => ParamKind::Vector,
+            ParamValue::Matrix(_) => ParamKind::Matrix,
+        }
+    }
+    /// Every numeric element (a `Bool` counts as 0/1).
+    pub fn elements(&self) -> Vec<f64> {
+        match self {
+            ParamValue::Real(v) => vec![*v],
+            ParamValue::Bool(b) => vec![f64::from(u8::from(*b))],
+            ParamValue::Vector(v) => v.clone(),
+            ParamValue::Matrix(m) => m.iter().flatten().copied().collect(),
+        }
+    }
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        fn list(f: &mut std::fmt::Formatter<'_>, v: &[f64]) -> std::fmt::Result {
+            f.write_str("{")?;
+            for (i, x) in v.iter().enumerate() {
+                if i > 0 {
+                    f.write_str(", ")?;
+                }
+                write!(f, "{x}")?;
+            }
+            f.write_str("}")
+        }
+        match self {
+            ParamValue::Real(v) => write!(f, "{v}"),
+            ParamValue::Bool(b) => write!(f, "{b}"),
+            ParamValue::Vector(v) => list(f, v),
+            ParamValue::Matrix(m) => {
+                f.write_str("{")?;
+                for (i, r) in m.iter().enumerate() {
+                    if i > 0 {
+                        f.write_str(", ")?;
+                    }
+                    list(f, r)?;
+                }
+                f.write_str("}")
+            }
+        }
+    }
+}
+
+impl std::fmt::Display for ParamKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            ParamKind::Real => "a real number",
+            ParamKind::Bool => "a boolean",
+            ParamKind::Vector => "a vector {…}",
+            ParamKind::Matrix => "a matrix {{…}, …}",
+        })
+    }
+}
+
 /// The shape a parameter must have.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ParamKind {
@@ -124,6 +221,17 @@ pub struct Params {
 }
 
 impl Params {
+    pub fn new() -> Self {
+        Self::default()
+    }
+    /// Builder-style insertion (for blocks built in code).
+    pub fn with(mut self, name: &str, value: impl Into<ParamValue>) -> Self {
+        self.values.insert(name.to_string(), value.into());
+        self
+    }
+    pub fn get(&self, name: &str) -> Option<&ParamValue> {
+        self.values.get(name)
+    }
     /// Scalar parameter (a `Bool` reads as 0/1). Panics only on a name the block did not
     /// declare, which is a bug in the block, not in user input.
     pub fn real(&self, name: &str) -> f64 {

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use spindle_solver::{Options, SolverError, Stats};
+use spindle_solver::{Bdf, BdfSnapshot, DaeSystem, Options, SolverError, Stats, StepOutcome};
 
 use crate::assembly::System;
 
@@ -48,6 +48,40 @@ impl TimeSeries {
             .position(|n| n == name)
             .map(|k| self.columns[k].as_slice())
     }
+    /// Value of a column at time `t`, linearly interpolated between samples (held at
+    /// the ends); `NaN` when the name is unknown or the series empty. At a sample time
+    /// shared by two samples (an event) the later sample wins.
+    pub fn at(&self, name: &str, t: f64) -> f64 {
+        let Some(c) = self.column(name) else {
+            return f64::NAN;
+        };
+        if c.is_empty() {
+            return f64::NAN;
+        }
+        let i = self.time.partition_point(|x| *x <= t);
+        if i == 0 {
+            return c[0];
+        }
+        if i >= self.time.len() {
+            return c[c.len() - 1];
+        }
+        let (t0, t1) = (self.time[i - 1], self.time[i]);
+        if t1 == t0 {
+            return c[i];
+        }
+        c[i - 1] + (c[i] - c[i - 1]) * (t - t0) / (t1 - t0)
+    }
+    /// Largest absolute value of a column over samples with `t0 <= t <= t1`.
+    pub fn max_abs(&self, name: &str, t0: f64, t1: f64) -> f64 {
+        let Some(c) = self.column(name) else {
+            return f64::NAN;
+        };
+        self.time
+            .iter()
+            .zip(c)
+            .filter(|(t, _)| **t >= t0 && **t <= t1)
+            .fold(0.0, |m, (_, v)| m.max(v.abs()))
+    }
     /// Last value of a column; `NaN` when the name is unknown or the series empty.
     pub fn last(&self, name: &str) -> f64 {
         self.column(name)
@@ -56,57 +90,362 @@ impl TimeSeries {
     }
 }
 
+/// One handled zero crossing.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct EventRecord {
+    pub t: f64,
+    /// Global zero-crossing indices that fired (see [`System::zero_crossing_owner`]).
+    pub fired: Vec<usize>,
+    /// +1 rising, −1 falling, per entry of `fired`.
+    pub directions: Vec<i8>,
+}
+
+/// Everything that changes during a run, for FMU get/set/serialize state: the
+/// integrator's snapshot, the input values, every instance's parameters, and whether a
+/// restart is pending. Serialise it with serde (e.g. `serde_json`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct SimulationSnapshot {
+    pub solver: BdfSnapshot,
+    pub inputs: Vec<f64>,
+    pub params: Vec<crate::params::Params>,
+    pub restart_pending: bool,
+}
+
+/// Consecutive events allowed at one time instant before the run is stopped.
+const MAX_EVENTS_AT_ONE_TIME: usize = 100;
+
 /// A running simulation of one system.
 pub struct Simulation {
-    _private: (),
+    bdf: Bdf<System>,
+    t0: f64,
+    /// An input or parameter changed since the last (re)start.
+    dirty: bool,
+    events: Vec<EventRecord>,
+    ybuf: Vec<f64>,
+    record_events: bool,
 }
 
 impl Simulation {
     /// Starts at `t0` from the system's initial values (consistent initialisation of
     /// the algebraic unknowns is done here).
     pub fn new(system: System, t0: f64, options: Options) -> Result<Self, SimError> {
-        let _ = (system, t0, options);
-        todo!()
+        let y0 = system.initial_values_at(t0);
+        let n = system.size();
+        let bdf = Bdf::new(system, t0, &y0, options)?;
+        Ok(Self {
+            bdf,
+            t0,
+            dirty: false,
+            events: Vec::new(),
+            ybuf: vec![0.0; n],
+            record_events: true,
+        })
     }
     pub fn t(&self) -> f64 {
-        todo!()
+        self.bdf.t()
     }
+    /// Start time given to [`Simulation::new`].
+    pub fn start_time(&self) -> f64 {
+        self.t0
+    }
+    /// The DAE unknowns at the current time (states, then tear variables). After
+    /// [`Simulation::set_input`] the tear variables are refreshed only at the next
+    /// `advance_to`, `run` or `outputs`.
     pub fn unknowns(&self) -> &[f64] {
-        todo!()
+        self.bdf.y()
     }
     pub fn system(&self) -> &System {
-        todo!()
+        self.bdf.system()
+    }
+    /// The zero crossings handled so far (the log can be turned off with
+    /// [`Simulation::keep_event_log`]).
+    pub fn events(&self) -> &[EventRecord] {
+        &self.events
+    }
+    pub fn keep_event_log(&mut self, keep: bool) {
+        self.record_events = keep;
+        if !keep {
+            self.events.clear();
+        }
     }
     /// Sets a top-level input; a changed value restarts the integrator at the current time.
+    /// (The restart is done lazily, once, before the integrator next moves or outputs are
+    /// read, so setting many inputs costs one restart.) Out-of-range indices are ignored.
     pub fn set_input(&mut self, index: usize, value: f64) {
-        todo!("{index} {value}")
+        let sys = self.bdf.system();
+        if sys
+            .input_values()
+            .get(index)
+            .is_some_and(|v| *v != value || v.to_bits() != value.to_bits())
+        {
+            self.bdf.system_mut().set_input(index, value);
+            self.dirty = true;
+        }
+    }
+    /// Sets all top-level inputs (see [`Simulation::set_input`]).
+    pub fn set_inputs(&mut self, values: &[f64]) {
+        for (i, v) in values.iter().enumerate() {
+            self.set_input(i, *v);
+        }
     }
     /// Changes a parameter (see [`System::set_parameter`]) and restarts the integrator.
     pub fn set_parameter(&mut self, path: &str, value: crate::ParamValue) -> Result<(), SimError> {
-        todo!("{path} {value:?}")
+        self.bdf
+            .system_mut()
+            .set_parameter(path, value, true)
+            .map_err(|e| SimError::InvalidRequest(e.to_string()))?;
+        self.dirty = true;
+        Ok(())
     }
+
+    fn restart_if_needed(&mut self) -> Result<(), SimError> {
+        if self.dirty {
+            self.ybuf.copy_from_slice(self.bdf.y());
+            let t = self.bdf.t();
+            self.bdf.reinit(t, &self.ybuf)?;
+            self.dirty = false;
+        }
+        Ok(())
+    }
+
+    /// Handles a located root: event handlers, then a restart.
+    fn on_root(
+        &mut self,
+        ev: &spindle_solver::RootEvent,
+        same_time: &mut usize,
+    ) -> Result<(), SimError> {
+        self.ybuf.copy_from_slice(self.bdf.y());
+        let sys = self.bdf.system_mut();
+        sys.handle_events(ev.t, &mut self.ybuf, &ev.fired);
+        self.bdf.reinit(ev.t, &self.ybuf)?;
+        if self.record_events {
+            if self.events.last().is_some_and(|e| e.t == ev.t) {
+                *same_time += 1;
+            } else {
+                *same_time = 0;
+            }
+            self.events.push(EventRecord {
+                t: ev.t,
+                fired: ev.fired.clone(),
+                directions: ev.directions.clone(),
+            });
+        }
+        if *same_time > MAX_EVENTS_AT_ONE_TIME {
+            return Err(SimError::InvalidRequest(format!(
+                "more than {MAX_EVENTS_AT_ONE_TIME} events at t = {:e}: the zero crossings chatter",
+                ev.t
+            )));
+        }
+        Ok(())
+    }
+
     /// Advances exactly to `t` (never past it), handling events on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        todo!("{t}")
+        if !(t >= self.bdf.t()) {
+            return Err(SimError::InvalidRequest(format!(
+                "cannot advance to t = {t}: the simulation is at t = {}",
+                self.bdf.t()
+            )));
+        }
+        self.restart_if_needed()?;
+        let mut same = 0;
+        loop {
+            match self.bdf.advance_to(t)? {
+                StepOutcome::Reached => return Ok(()),
+                StepOutcome::Stepped => {}
+                StepOutcome::Root(ev) => {
+                    self.on_root(&ev, &mut same)?;
+                    if self.bdf.t() >= t {
+                        return Ok(());
+                    }
+                }
+            }
+        }
     }
     /// Top-level outputs at the current time.
     pub fn outputs(&mut self) -> Vec<f64> {
-        todo!()
+        let mut out = vec![0.0; self.bdf.system().outputs().len()];
+        self.outputs_into(&mut out);
+        out
     }
+    /// Top-level outputs at the current time into `out` (no allocation).
+    pub fn outputs_into(&mut self, out: &mut [f64]) {
+        // a failed restart leaves the old algebraic values; outputs stay defined
+        let _ = self.restart_if_needed();
+        self.ybuf.copy_from_slice(self.bdf.y());
+        let t = self.bdf.t();
+        self.bdf.system_mut().eval_outputs(t, &self.ybuf, out);
+    }
+    /// Values of all [`System::variables`] at the current time.
+    pub fn variables(&mut self) -> Vec<f64> {
+        let _ = self.restart_if_needed();
+        let mut out = vec![0.0; self.bdf.system().variables().len()];
+        self.ybuf.copy_from_slice(self.bdf.y());
+        let t = self.bdf.t();
+        self.bdf
+            .system_mut()
+            .eval_variables(t, &self.ybuf, &mut out);
+        out
+    }
+
     /// Runs to `t_stop`, recording the variables with the given indices into
     /// [`System::variables`] (all when `None`) at `t0 + k·interval` and at `t_stop`.
     /// `progress` is called with the current time now and then.
+    ///
+    /// `t0` is the current time. The integrator steps freely (its steps are not limited
+    /// by `interval`); output points are interpolated from its dense output. At an event
+    /// the values just before and just after it are recorded as two samples at the event
+    /// time, so jumps show as vertical edges.
     pub fn run(
         &mut self,
         t_stop: f64,
         interval: f64,
         variables: Option<&[usize]>,
-        progress: Option<&mut dyn FnMut(f64)>,
+        mut progress: Option<&mut dyn FnMut(f64)>,
     ) -> Result<TimeSeries, SimError> {
-        let _ = (t_stop, interval, variables, progress);
-        todo!()
+        let t0 = self.bdf.t();
+        if !(t_stop >= t0) || !t_stop.is_finite() {
+            return Err(SimError::InvalidRequest(format!(
+                "stop time {t_stop} must be finite and not before the current time {t0}"
+            )));
+        }
+        if !(interval > 0.0) || !interval.is_finite() {
+            return Err(SimError::InvalidRequest(format!(
+                "output interval {interval} must be positive and finite"
+            )));
+        }
+        let nvar = self.bdf.system().variables().len();
+        let which: Vec<usize> = match variables {
+            Some(v) => {
+                if let Some(bad) = v.iter().find(|&&k| k >= nvar) {
+                    return Err(SimError::InvalidRequest(format!(
+                        "variable index {bad} out of range (the system has {nvar} variables)"
+                    )));
+                }
+                v.to_vec()
+            }
+            None => (0..nvar).collect(),
+        };
+        let names = which
+            .iter()
+            .map(|&k| self.bdf.system().variables()[k].name.clone())
+            .collect();
+        let n_points = ((t_stop - t0) / interval).floor() as usize + 2;
+        let mut ts = TimeSeries {
+            names,
+            time: Vec::with_capacity(n_points),
+            columns: vec![Vec::with_capacity(n_points); which.len()],
+            stats: Stats::default(),
+        };
+        self.restart_if_needed()?;
+        let n = self.bdf.system().size();
+        let mut yint = vec![0.0; n];
+        let mut yprev = self.bdf.y().to_vec();
+        let mut tprev = t0;
+        let mut vals = vec![0.0; which.len()];
+        let record =
+            |ts: &mut TimeSeries, sys: &mut System, t: f64, y: &[f64], vals: &mut [f64]| {
+                sys.eval_selected(t, y, &which, vals);
+                ts.time.push(t);
+                for (c, v) in ts.columns.iter_mut().zip(vals.iter()) {
+                    c.push(*v);
+                }
+            };
+        // first sample
+        yint.copy_from_slice(self.bdf.y());
+        record(&mut ts, self.bdf.system_mut(), t0, &yint, &mut vals);
+        let mut k: u64 = 1;
+        let grid = |k: u64| t0 + k as f64 * interval;
+        let mut same = 0;
+        let mut last_progress = t0;
+        while self.bdf.t() < t_stop {
+            // without unknowns the solver moves time in one jump; stepping grid point by
+            // grid point keeps zero crossings of g(t) from being jumped over in pairs
+            let target = if n == 0 { grid(k).min(t_stop) } else { t_stop };
+            let outcome = self.bdf.step(target)?;
+            let tn = self.bdf.t();
+            // grid points inside (tprev, tn] (strictly before tn for a root: recorded below)
+            while grid(k) < t_stop
+                && (grid(k) < tn || (grid(k) == tn && !matches!(outcome, StepOutcome::Root(_))))
+            {
+                let tg = grid(k);
+                if self.bdf.interpolate(tg, &mut yint).is_err() {
+                    // the step to a root was re-taken in pieces: linear between samples
+                    let a = (tg - tprev) / (tn - tprev);
+                    for ((o, p), q) in yint.iter_mut().zip(&yprev).zip(self.bdf.y()) {
+                        *o = p + a * (q - p);
+                    }
+                }
+                record(&mut ts, self.bdf.system_mut(), tg, &yint, &mut vals);
+                k += 1;
+            }
+            if let StepOutcome::Root(ev) = outcome {
+                yint.copy_from_slice(self.bdf.y());
+                record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
+                self.on_root(&ev, &mut same)?;
+                if tn < t_stop {
+                    yint.copy_from_slice(self.bdf.y());
+                    record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
+                }
+                while grid(k) <= tn && grid(k) < t_stop {
+                    k += 1;
+                }
+            }
+            yprev.copy_from_slice(self.bdf.y());
+            tprev = self.bdf.t();
+            if let Some(p) = progress.as_mut() {
+                if tprev - last_progress >= 0.01 * (t_stop - t0) {
+                    p(tprev);
+                    last_progress = tprev;
+                }
+            }
+        }
+        if ts.time.last() != Some(&t_stop) {
+            yint.copy_from_slice(self.bdf.y());
+            record(&mut ts, self.bdf.system_mut(), t_stop, &yint, &mut vals);
+        }
+        if let Some(p) = progress.as_mut() {
+            p(self.bdf.t());
+        }
+        ts.stats = self.bdf.stats().clone();
+        Ok(ts)
     }
     pub fn stats(&self) -> &Stats {
-        todo!()
+        self.bdf.stats()
+    }
+    /// The integrator's options.
+    pub fn options(&self) -> &Options {
+        self.bdf.options()
+    }
+
+    /// Everything needed to continue later exactly from here (see [`SimulationSnapshot`]).
+    pub fn snapshot(&self) -> SimulationSnapshot {
+        SimulationSnapshot {
+            solver: self.bdf.snapshot(),
+            inputs: self.bdf.system().input_values().to_vec(),
+            params: self.bdf.system().param_values(),
+            restart_pending: self.dirty,
+        }
+    }
+    /// Restores a snapshot taken from a simulation of the same system.
+    pub fn restore(&mut self, s: &SimulationSnapshot) -> Result<(), SimError> {
+        if s.inputs.len() != self.bdf.system().input_values().len() {
+            return Err(SimError::InvalidRequest(
+                "snapshot does not belong to this system (input count differs)".into(),
+            ));
+        }
+        self.bdf
+            .system_mut()
+            .restore_params(&s.params)
+            .map_err(SimError::InvalidRequest)?;
+        self.bdf.system_mut().set_inputs(&s.inputs);
+        self.bdf.restore(&s.solver)?;
+        self.dirty = s.restart_pending;
+        self.events.retain(|e| e.t <= s.solver.t());
+        Ok(())
+    }
+    /// Ends the simulation and gives the system back.
+    pub fn into_system(self) -> System {
+        self.bdf.into_system()
     }
 }

@@ -123,6 +123,25 @@ impl fmt::Display for Dimension {
     }
 }
 
+/// The unit string of a port or parameter whose unit is not fixed by the block (the
+/// ports of general signal blocks such as `Gain` or `TransferFunction`). As in Modelica,
+/// `unit = ""` means *unspecified*: such a port may be connected to a port of any unit,
+/// and the elaborator does not dimension-check such a parameter. `"1"` in contrast means
+/// dimensionless and is checked.
+pub const ANY: &str = "";
+
+/// Whether two declared units may be connected: either is [`ANY`], or both parse to the
+/// same dimension (or, if one does not parse, the strings are equal).
+pub fn compatible(a: &str, b: &str) -> bool {
+    if a.trim().is_empty() || b.trim().is_empty() {
+        return true;
+    }
+    match (Dimension::parse(a), Dimension::parse(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a.trim() == b.trim(),
+    }
+}
+
 /// (quantity name, exponents, preferred symbol); searched in order, first match wins.
 const NAMED: &[(&str, [i8; 7], &str)] = &[
     ("dimensionless", [0, 0, 0, 0, 0, 0, 0], "1"),
@@ -235,6 +254,15 @@ mod tests {
         );
         assert_eq!(Dimension::parse("1").unwrap(), Dimension::NONE);
         assert!(Dimension::parse("furlong").is_err());
+    }
+
+    #[test]
+    fn unspecified_unit_connects_to_anything() {
+        assert!(compatible(ANY, "V"));
+        assert!(compatible("m", ""));
+        assert!(compatible("N/m", "kg/s2"));
+        assert!(!compatible("1", "V"));
+        assert!(!compatible("m", "s"));
     }
 
     #[test]

@@ -1,0 +1,95 @@
+//! `Blocks.Continuous.LeadLag`: `y = k·(s − z)/(s − p)·u`, a zero at `s = z` and a pole
+//! at `s = p` (both real, in rad/s; negative for the usual left half-plane). Lead when
+//! `|z| < |p|`, lag when `|z| > |p|`. DC gain `k·z/p`, high-frequency gain `k`.
+//! Realisation: `ẋ = p·x + u`, `y = k·(p − z)·x + k·u`.
+
+use super::common::{any, LinearBlock, Lti};
+use crate::block::{Block, BlockType, Feedthrough, StateSpec};
+use crate::params::{ParamSpec, Params};
+use crate::units::ANY;
+
+pub const TYPE: BlockType = BlockType {
+    name: "Blocks.Continuous.LeadLag",
+    description: "Lead/lag compensator y = k*(s - z)/(s - p)*u",
+    params: specs,
+    build,
+};
+
+fn specs() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec::real("k", "", 1.0, "High-frequency gain"),
+        ParamSpec::real(
+            "z",
+            "rad/s",
+            -1.0,
+            "Zero location s = z (negative: left half-plane)",
+        ),
+        ParamSpec::real(
+            "p",
+            "rad/s",
+            -10.0,
+            "Pole location s = p (negative: stable)",
+        ),
+    ]
+}
+
+fn build(p: &Params) -> Result<Box<dyn Block>, String> {
+    let (k, z, pole) = (p.real("k"), p.real("z"), p.real("p"));
+    let mut lti = Lti::zeros(1, 1, 1);
+    lti.a[0] = pole;
+    lti.b[0] = 1.0;
+    lti.c[0] = k * (pole - z);
+    lti.d[0] = k;
+    let ft = if k != 0.0 {
+        Feedthrough::All
+    } else {
+        Feedthrough::None
+    };
+    Ok(LinearBlock::new(
+        TYPE.name,
+        p,
+        vec![any("u", "Input signal")],
+        vec![any("y", "Compensated signal")],
+        vec![StateSpec::new("x", ANY, "Compensator state", 0.0)],
+        lti,
+        ft,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::testbench::{Complex, Signal, TestBench};
+    use std::f64::consts::PI;
+
+    #[test]
+    fn frequency_response_matches_formula() {
+        let (k, z, p) = (4.0, -100.0, -1000.0);
+        let b = TestBench::library("Blocks.Continuous.LeadLag", &[("k", k), ("z", z), ("p", p)])
+            .unwrap();
+        let freqs = [0.5, 10.0, 50.0, 159.15, 2000.0];
+        let h = b.frequency_response("u", "y", &freqs).unwrap();
+        for (f, h) in freqs.iter().zip(&h) {
+            let s = Complex::new(0.0, 2.0 * PI * f);
+            let e = (s - z) * k / (s - p);
+            assert!((*h - e).norm() / e.norm() < 1e-6, "{f} Hz: {h:?} vs {e:?}");
+        }
+        // the phase lead is positive between the zero and the pole
+        assert!(h[2].arg() > 0.5);
+    }
+
+    #[test]
+    fn step_response() {
+        let (k, z, p) = (2.0, -1.0, -5.0);
+        let mut b =
+            TestBench::library("Blocks.Continuous.LeadLag", &[("k", k), ("z", z), ("p", p)])
+                .unwrap();
+        b.input("u", Signal::step(0.0, 1.0));
+        b.tolerance(1e-10, 1e-12).interval(0.01);
+        let out = b.run(2.0).unwrap();
+        for (t, y) in out.time.iter().zip(out.column("y").unwrap()) {
+            let e = k + k * (p - z) * ((p * t).exp() - 1.0) / p;
+            assert!((y - e).abs() < 1e-6, "t = {t}: {y} vs {e}");
+        }
+        assert!((out.last("y") - k * z / p).abs() < 1e-3);
+    }
+}

@@ -1,0 +1,98 @@
+//! `Blocks.Routing.Mux`: concatenates input ports `u1`, `u2`, … (of sizes `n[1]`,
+//! `n[2]`, …) into one vector output `y` of size `sum(n)`.
+
+use super::common::{any_vec, LinearBlock, Lti};
+use crate::block::{Block, BlockType, Feedthrough};
+use crate::params::{ParamSpec, Params};
+
+pub const TYPE: BlockType = BlockType {
+    name: "Blocks.Routing.Mux",
+    description: "Combine input ports u1, u2, ... of sizes n into one vector output y",
+    params: specs,
+    build,
+};
+
+fn specs() -> Vec<ParamSpec> {
+    vec![ParamSpec::vector(
+        "n",
+        "1",
+        vec![1.0, 1.0],
+        "Sizes of the input ports u1, u2, ...",
+    )
+    .range(1.0, 1e6)
+    .structural()]
+}
+
+/// Port sizes from an `n` parameter (positive integers).
+pub(crate) fn sizes(n: &[f64]) -> Result<Vec<usize>, String> {
+    if n.is_empty() {
+        return Err("n: needs at least one port size".into());
+    }
+    n.iter()
+        .map(|v| {
+            if v.fract() == 0.0 && *v >= 1.0 {
+                Ok(*v as usize)
+            } else {
+                Err(format!("n: port sizes must be positive integers, got {v}"))
+            }
+        })
+        .collect()
+}
+
+fn build(p: &Params) -> Result<Box<dyn Block>, String> {
+    let n = sizes(p.vector("n"))?;
+    let total: usize = n.iter().sum();
+    let inputs = n
+        .iter()
+        .enumerate()
+        .map(|(i, k)| any_vec(&format!("u{}", i + 1), *k, "Input signals to concatenate"))
+        .collect();
+    let ident: Vec<Vec<f64>> = (0..total)
+        .map(|i| (0..total).map(|j| f64::from(u8::from(i == j))).collect())
+        .collect();
+    let lti = Lti::gain(&ident, total);
+    Ok(LinearBlock::new(
+        TYPE.name,
+        p,
+        inputs,
+        vec![any_vec("y", total, "Concatenated signals")],
+        vec![],
+        lti,
+        Feedthrough::Pairs((0..total).map(|i| (i, i)).collect()),
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::params::ParamValue;
+    use crate::testbench::{Signal, TestBench};
+
+    #[test]
+    fn concatenates() {
+        let mut b = TestBench::library(
+            "Blocks.Routing.Mux",
+            &[("n", ParamValue::Vector(vec![1.0, 2.0]))],
+        )
+        .unwrap();
+        b.input("u1", Signal::Constant(7.0));
+        b.input("u2[1]", Signal::function(|t| t));
+        b.input("u2[2]", Signal::Constant(-1.0));
+        b.interval(0.5);
+        let out = b.run(1.0).unwrap();
+        assert_eq!(out.column("y[1]").unwrap(), &[7.0, 7.0, 7.0]);
+        assert_eq!(out.column("y[2]").unwrap(), &[0.0, 0.5, 1.0]);
+        assert_eq!(out.column("y[3]").unwrap(), &[-1.0, -1.0, -1.0]);
+    }
+
+    #[test]
+    fn rejects_fractional_sizes() {
+        let e = TestBench::library(
+            "Blocks.Routing.Mux",
+            &[("n", ParamValue::Vector(vec![1.5]))],
+        )
+        .err()
+        .unwrap()
+        .to_string();
+        assert!(e.contains("`n`") && e.contains("integers"), "{e}");
+    }
+}

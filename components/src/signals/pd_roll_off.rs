@@ -1,0 +1,86 @@
+//! `Blocks.Continuous.PDRollOff`: the PD law of magnetic-bearing controllers with both
+//! terms rolled off by the same time constant:
+//! `y = kp/(T·s + 1)·u + kd·s/(T·s + 1)²·u = ((kp·T + kd)·s + kp)/(T·s + 1)²·u`.
+//! Strictly proper (no direct feedthrough), realised in controllable canonical form.
+
+use super::common::{any, state_vector, LinearBlock, Lti};
+use crate::block::{Block, BlockType, Feedthrough};
+use crate::params::{ParamSpec, Params};
+
+pub const TYPE: BlockType = BlockType {
+    name: "Blocks.Continuous.PDRollOff",
+    description: "PD controller with roll-off: y = (kp/(T*s + 1) + kd*s/(T*s + 1)^2)*u",
+    params: specs,
+    build,
+};
+
+fn specs() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec::real("kp", "", 1.0, "Proportional gain"),
+        ParamSpec::real(
+            "kd",
+            "",
+            0.0,
+            "Derivative gain (output per input rate, i.e. x s)",
+        ),
+        ParamSpec::real("T", "s", 1e-4, "Roll-off time constant tau (T > 0)").positive(),
+    ]
+}
+
+fn build(p: &Params) -> Result<Box<dyn Block>, String> {
+    let (kp, kd, t) = (p.real("kp"), p.real("kd"), p.real("T"));
+    let lti = Lti::from_tf(&[kp * t + kd, kp], &[t * t, 2.0 * t, 1.0])?;
+    Ok(LinearBlock::new(
+        TYPE.name,
+        p,
+        vec![any("u", "Control error")],
+        vec![any("y", "Controller output")],
+        state_vector("x", &[0.0, 0.0], "State of the controllable canonical form"),
+        lti,
+        Feedthrough::None,
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::testbench::{Complex, Signal, TestBench};
+    use std::f64::consts::PI;
+
+    #[test]
+    fn frequency_response_matches_formula() {
+        let (kp, kd, t) = (2.0e5, 300.0, 1.0e-4);
+        let b = TestBench::library(
+            "Blocks.Continuous.PDRollOff",
+            &[("kp", kp), ("kd", kd), ("T", t)],
+        )
+        .unwrap();
+        let freqs = [1.0, 50.0, 300.0, 1591.5, 10000.0];
+        let h = b.frequency_response("u", "y", &freqs).unwrap();
+        for (f, h) in freqs.iter().zip(&h) {
+            let s = Complex::new(0.0, 2.0 * PI * f);
+            let lag = s * t + 1.0;
+            let e = Complex::from(kp) / lag + s * kd / (lag * lag);
+            assert!((*h - e).norm() / e.norm() < 1e-6, "{f} Hz: {h:?} vs {e:?}");
+        }
+    }
+
+    #[test]
+    fn step_response_settles_to_kp() {
+        let (kp, kd, t) = (3.0, 0.02, 0.01);
+        let mut b = TestBench::library(
+            "Blocks.Continuous.PDRollOff",
+            &[("kp", kp), ("kd", kd), ("T", t)],
+        )
+        .unwrap();
+        b.input("u", Signal::step(0.0, 1.0));
+        b.tolerance(1e-10, 1e-12).interval(0.001);
+        let out = b.run(0.2).unwrap();
+        // inverse Laplace of ((kp T + kd) s + kp)/(s (T s + 1)^2):
+        // kp (1 - e^{-t/T}(1 + t/T)) + (kp T + kd) t/T^2 e^{-t/T}
+        for (tt, y) in out.time.iter().zip(out.column("y").unwrap()) {
+            let a = tt / t;
+            let e = kp * (1.0 - (-a).exp() * (1.0 + a)) + (kp * t + kd) * tt / (t * t) * (-a).exp();
+            assert!((y - e).abs() < 1e-6, "t = {tt}: {y} vs {e}");
+        }
+    }
+}

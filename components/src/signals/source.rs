@@ -1,0 +1,69 @@
+//! [`TimeSource`]: the implementation behind the `Blocks.Sources.*` blocks — one output
+//! `y = f(t)`, with a zero-crossing function `t − tᵢ` at every time where `f` jumps or
+//! has a kink, so that the integrator stops and restarts exactly there.
+
+use crate::block::{Block, Feedthrough, PortSpec};
+use crate::params::Params;
+
+pub(crate) type SourceFn = Box<dyn Fn(f64) -> f64 + Send + Sync>;
+
+pub struct TimeSource {
+    pub(crate) type_name: &'static str,
+    pub(crate) params: Params,
+    pub(crate) outputs: Vec<PortSpec>,
+    pub(crate) f: SourceFn,
+    /// Times of jumps and kinks.
+    pub(crate) breaks: Vec<f64>,
+}
+
+impl TimeSource {
+    pub(crate) fn boxed(
+        type_name: &'static str,
+        params: &Params,
+        output: PortSpec,
+        f: SourceFn,
+        breaks: Vec<f64>,
+    ) -> Box<dyn Block> {
+        Box::new(Self {
+            type_name,
+            params: params.clone(),
+            outputs: vec![output],
+            f,
+            breaks,
+        })
+    }
+
+    /// The source's value at `t`.
+    pub fn value(&self, t: f64) -> f64 {
+        (self.f)(t)
+    }
+}
+
+impl Block for TimeSource {
+    fn type_name(&self) -> &str {
+        self.type_name
+    }
+    fn inputs(&self) -> &[PortSpec] {
+        &[]
+    }
+    fn outputs(&self) -> &[PortSpec] {
+        &self.outputs
+    }
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn feedthrough(&self) -> Feedthrough {
+        Feedthrough::None
+    }
+    fn outputs_eval(&self, t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
+        y[0] = (self.f)(t);
+    }
+    fn zero_crossing_count(&self) -> usize {
+        self.breaks.len()
+    }
+    fn zero_crossings(&self, t: f64, _x: &[f64], _u: &[f64], g: &mut [f64]) {
+        for (gi, tb) in g.iter_mut().zip(&self.breaks) {
+            *gi = t - tb;
+        }
+    }
+}

@@ -1,0 +1,56 @@
+//! `Blocks.Sources.Step`: `y = offset` before `startTime`, `offset + height` from
+//! `startTime` on; the jump is an event (zero crossing `t − startTime`).
+
+use super::common::any;
+use super::source::TimeSource;
+use crate::block::{Block, BlockType};
+use crate::params::{ParamSpec, Params};
+
+pub const TYPE: BlockType = BlockType {
+    name: "Blocks.Sources.Step",
+    description: "Step: y = offset for t < startTime, offset + height after",
+    params: specs,
+    build,
+};
+
+fn specs() -> Vec<ParamSpec> {
+    vec![
+        ParamSpec::real("height", "", 1.0, "Height of the step"),
+        ParamSpec::real("offset", "", 0.0, "Output before the step"),
+        ParamSpec::real("startTime", "s", 0.0, "Time of the step"),
+    ]
+}
+
+fn build(p: &Params) -> Result<Box<dyn Block>, String> {
+    let (h, o, t0) = (p.real("height"), p.real("offset"), p.real("startTime"));
+    Ok(TimeSource::boxed(
+        TYPE.name,
+        p,
+        any("y", "Step signal"),
+        Box::new(move |t| if t < t0 { o } else { o + h }),
+        vec![t0],
+    ))
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::testbench::TestBench;
+
+    #[test]
+    fn steps_at_start_time_with_an_event() {
+        let mut b = TestBench::library(
+            "Blocks.Sources.Step",
+            &[("height", 3.0), ("offset", -1.0), ("startTime", 0.35)],
+        )
+        .unwrap();
+        b.interval(0.01);
+        let out = b.run(1.0).unwrap();
+        for (t, y) in out.time.iter().zip(out.column("y").unwrap()) {
+            let expect = if *t < 0.35 { -1.0 } else { 2.0 };
+            assert_eq!(*y, expect, "t = {t}");
+        }
+        let ev = b.events();
+        assert_eq!(ev.len(), 1, "{ev:?}");
+        assert!((ev[0].t - 0.35).abs() < 1e-9, "{ev:?}");
+    }
+}
