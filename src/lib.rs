@@ -7,3 +7,4 @@ pub mod cli;
 pub mod fmu;
 pub mod lang;
 pub mod model;
+pub mod plot;

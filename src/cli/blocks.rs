@@ -1,20 +1,206 @@
-//! `spindle blocks` (being written).
+//! `spindle blocks` and `spindle doc BLOCK`: generated from the library's declarations.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use spindle_components::{library, BlockType, Dimension, ParamKind, ParamValue, Params};
 
 use super::CliError;
+use crate::lang::eval::display_param;
 
 #[derive(clap::Args, Debug)]
-pub struct BlocksArgs {}
+#[command(about = "List the library's blocks")]
+pub struct BlocksArgs {
+    /// Only blocks whose class name contains this text (case-insensitive).
+    pub filter: Option<String>,
+}
 
 #[derive(clap::Args, Debug)]
+#[command(
+    about = "Document one library block: ports, parameters, units, defaults",
+    after_help = "Example:\n  spindle doc Blocks.Continuous.FirstOrder"
+)]
 pub struct DocArgs {
     /// Block class name, e.g. Blocks.Continuous.FirstOrder.
     pub block: String,
 }
 
-pub fn run_blocks(_a: BlocksArgs) -> Result<(), CliError> {
-    Err(CliError::Model("blocks: not implemented yet".into()))
+fn unit_text(unit: &str) -> String {
+    match Dimension::parse(unit) {
+        Ok(d) if d.is_dimensionless() => "1".into(),
+        Ok(d) => match d.quantity_name() {
+            Some(q) => format!("{unit}, {q}"),
+            None => unit.to_string(),
+        },
+        Err(_) => unit.to_string(),
+    }
 }
 
-pub fn run_doc(_a: DocArgs) -> Result<(), CliError> {
-    Err(CliError::Model("doc: not implemented yet".into()))
+/// The `spindle blocks` listing.
+pub fn blocks_listing(filter: Option<&str>) -> String {
+    let mut s = String::new();
+    let f = filter.map(|f| f.to_lowercase());
+    let types: Vec<&BlockType> = library::all()
+        .filter(|t| f.as_ref().is_none_or(|f| t.name.to_lowercase().contains(f)))
+        .collect();
+    let width = types.iter().map(|t| t.name.len()).max().unwrap_or(0);
+    for t in &types {
+        let _ = writeln!(s, "{:width$}  {}", t.name, t.description);
+    }
+    let _ = writeln!(
+        s,
+        "\n{} block type(s); `spindle doc <name>` documents one.",
+        types.len()
+    );
+    s
+}
+
+/// Parameters with defaults filled in (a stand-in for required ones) to learn ports.
+fn sample_params(t: &BlockType) -> Params {
+    let mut values = BTreeMap::new();
+    for p in (t.params)() {
+        let v = p.default.clone().unwrap_or_else(|| {
+            let x = if p.min.is_finite() && p.min > 1.0 {
+                p.min
+            } else if p.max < 1.0 {
+                p.max
+            } else {
+                1.0
+            };
+            match p.kind {
+                ParamKind::Real => ParamValue::Real(x),
+                ParamKind::Bool => ParamValue::Bool(false),
+                ParamKind::Vector => ParamValue::Vector(vec![x]),
+                ParamKind::Matrix => ParamValue::Matrix(vec![vec![x]]),
+            }
+        });
+        values.insert(p.name.to_string(), v);
+    }
+    Params { values }
+}
+
+/// The `spindle doc BLOCK` page.
+pub fn doc_page(t: &BlockType) -> String {
+    let mut s = String::new();
+    let _ = writeln!(s, "{}\n  {}\n", t.name, t.description);
+    let params = (t.params)();
+    let _ = writeln!(s, "parameters ({}):", params.len());
+    for p in &params {
+        let default = match &p.default {
+            Some(v) => format!("default {}", display_param(v)),
+            None => "required".to_string(),
+        };
+        let mut range = String::new();
+        if p.min == f64::MIN_POSITIVE {
+            range.push_str(", > 0");
+        } else if p.min.is_finite() {
+            let _ = write!(range, ", ≥ {}", p.min);
+        }
+        if p.max.is_finite() {
+            let _ = write!(range, ", ≤ {}", p.max);
+        }
+        let kind = match p.kind {
+            ParamKind::Real => "Real",
+            ParamKind::Bool => "Boolean",
+            ParamKind::Vector => "Real[:]",
+            ParamKind::Matrix => "Real[:,:]",
+        };
+        let fixed = if p.tunable { "" } else { ", structural" };
+        let _ = writeln!(
+            s,
+            "  {} : {kind} [{}] {default}{range}{fixed}\n      {}",
+            p.name,
+            unit_text(p.unit),
+            p.description
+        );
+    }
+    let built = std::panic::catch_unwind(|| (t.build)(&sample_params(t)).ok())
+        .ok()
+        .flatten();
+    match built {
+        Some(b) => {
+            let port_list = |s: &mut String,
+                             title: &str,
+                             ports: &[spindle_components::PortSpec]| {
+                let _ = writeln!(s, "\n{title} ({}):", ports.len());
+                for p in ports {
+                    let size = if p.size == 1 {
+                        String::new()
+                    } else {
+                        format!("[{}]", p.size)
+                    };
+                    let default = match p.default {
+                        Some(d) if title == "inputs" => format!(" (default {d} when unconnected)"),
+                        _ => String::new(),
+                    };
+                    let _ = writeln!(
+                        s,
+                        "  {}{size} [{}]{default}\n      {}",
+                        p.name,
+                        unit_text(&p.unit),
+                        p.description
+                    );
+                }
+            };
+            port_list(&mut s, "inputs", b.inputs());
+            port_list(&mut s, "outputs", b.outputs());
+            if !b.states().is_empty() {
+                let _ = writeln!(s, "\nstates ({}):", b.states().len());
+                for st in b.states() {
+                    let _ = writeln!(
+                        s,
+                        "  {} [{}]  {}",
+                        st.name,
+                        unit_text(&st.unit),
+                        st.description
+                    );
+                }
+            }
+            let note = if params.iter().any(|p| !p.tunable) {
+                "\n(port sizes shown for the default parameters; structural parameters change them)\n"
+            } else {
+                ""
+            };
+            s.push_str(note);
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "\nports: depend on the parameters (no default instance can be built)"
+            );
+        }
+    }
+    let short = t.name.rsplit('.').next().unwrap_or(t.name);
+    let inst = {
+        let mut c = short.chars();
+        match c.next() {
+            Some(f) => f.to_lowercase().collect::<String>() + c.as_str(),
+            None => "b".into(),
+        }
+    };
+    let _ = writeln!(s, "\nusage:\n  {} {inst}(…);", t.name);
+    s
+}
+
+pub fn run_blocks(a: BlocksArgs) -> Result<(), CliError> {
+    print!("{}", blocks_listing(a.filter.as_deref()));
+    Ok(())
+}
+
+pub fn run_doc(a: DocArgs) -> Result<(), CliError> {
+    match library::find(&a.block) {
+        Some(t) => {
+            print!("{}", doc_page(t));
+            Ok(())
+        }
+        None => {
+            let help = crate::lang::suggest::did_you_mean(&a.block, library::all().map(|t| t.name))
+                .map(|h| format!("\n  help: {h}"))
+                .unwrap_or_default();
+            Err(CliError::Usage(format!(
+                "error: no block type `{}` in the library{help}\n  (`spindle blocks` lists them)",
+                a.block
+            )))
+        }
+    }
 }
