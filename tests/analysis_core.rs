@@ -701,3 +701,53 @@ fn campbell_survives_states_excluded_at_some_speeds_only() {
         );
     }
 }
+
+#[test]
+fn tuning_places_a_forward_critical_speed_and_its_damping() {
+    use spindle::analysis::tune::{forward_crossing, place, Target};
+    // Evaluate the symmetric rotor with bearing stiffness/damping [k, c] at speed v (rpm).
+    let eval = |p: &[f64], v: f64| -> Result<CampbellPoint, String> {
+        let w = v * 2.0 * PI / 60.0;
+        let mut r = Rotor {
+            k: p[0],
+            c: p[1],
+            ..rotor(w)
+        };
+        let y0 = r.initial_values();
+        let lin = linearize(&mut r, 0.0, &y0).map_err(|e| e.to_string())?;
+        Ok(CampbellPoint {
+            speed: v,
+            omega: w,
+            modal: modes(&lin, None, 1.0)?,
+        })
+    };
+    // Undamped: the forward conical crossing has the closed form √(K/(It − Ip)).
+    let base = rotor(0.0);
+    let c = forward_crossing(&|v| eval(&[base.k, 0.0], v), 12000.0).unwrap();
+    let kk = 2.0 * base.k * base.la * base.la;
+    let exact = (kk / (base.it - base.ip)).sqrt() * 60.0 / (2.0 * PI);
+    assert!(close(c.speed, exact, 1e-8), "{} vs {exact}", c.speed);
+    // Place it at 15,000 rpm with ζ = 0.05 there.
+    let targets = [
+        Target::Critical {
+            guess: 15000.0,
+            speed: 15000.0,
+        },
+        Target::Damping {
+            guess: 15000.0,
+            zeta: 0.05,
+        },
+    ];
+    let pl = place(&eval, &[base.k, 5.0], &targets, 1e-6).unwrap();
+    let c = forward_crossing(&|v| eval(&pl.params, v), 15000.0).unwrap();
+    assert!(close(c.speed, 15000.0, 1e-5), "{}", c.speed);
+    assert!((c.zeta - 0.05).abs() < 1e-5, "{}", c.zeta);
+    // With light damping the stiffness is close to the undamped closed form.
+    let w = 15000.0 * 2.0 * PI / 60.0;
+    let k_exact = (base.it - base.ip) * w * w / (2.0 * base.la * base.la);
+    assert!(
+        close(pl.params[0], k_exact, 0.01),
+        "{} vs {k_exact}",
+        pl.params[0]
+    );
+}

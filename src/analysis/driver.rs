@@ -125,27 +125,34 @@ impl Sweep {
         whirl_pairs: Option<&[(String, String)]>,
     ) -> Result<CampbellResult, String> {
         let unit = self.check()?;
-        let pts = parallel_map(
-            &self.values,
-            self.threads,
-            |_, v| -> Result<CampbellPoint, String> {
-                let model = self.load(v)?;
-                let mut sys = model.system;
-                let op = operating_point(&mut sys, model.experiment.start)?;
-                let omega = self.spin(v, &unit, &op)?;
-                let lin = linearize(&mut sys, op.t, &op.y)
-                    .map_err(|e| format!("at {}={v}: {e}", self.param))?;
-                let modal = modes(&lin, whirl_pairs, if omega < 0.0 { -1.0 } else { 1.0 })
-                    .map_err(|e| format!("at {}={v}: {e}", self.param))?;
-                Ok(CampbellPoint {
-                    speed: v,
-                    omega,
-                    modal,
-                })
-            },
-        );
+        let pts = parallel_map(&self.values, self.threads, |_, v| {
+            self.modal_at(v, &unit, whirl_pairs)
+        });
         let pts: Vec<CampbellPoint> = pts.into_iter().collect::<Result<_, _>>()?;
         campbell_from_points(&pts)
+    }
+
+    /// Modal analysis at one value of the swept parameter (`unit`: its unit, from
+    /// [`Sweep::check`]).
+    pub fn modal_at(
+        &self,
+        v: f64,
+        unit: &str,
+        whirl_pairs: Option<&[(String, String)]>,
+    ) -> Result<CampbellPoint, String> {
+        let model = self.load(v)?;
+        let mut sys = model.system;
+        let op = operating_point(&mut sys, model.experiment.start)?;
+        let omega = self.spin(v, unit, &op)?;
+        let lin =
+            linearize(&mut sys, op.t, &op.y).map_err(|e| format!("at {}={v}: {e}", self.param))?;
+        let modal = modes(&lin, whirl_pairs, if omega < 0.0 { -1.0 } else { 1.0 })
+            .map_err(|e| format!("at {}={v}: {e}", self.param))?;
+        Ok(CampbellPoint {
+            speed: v,
+            omega,
+            modal,
+        })
     }
 
     /// Synchronous response of every variable at each speed (at speed 0 every phasor is 0:

@@ -46,6 +46,7 @@ pub mod linearize;
 pub mod modal;
 pub mod plots;
 pub mod sweep;
+pub mod tune;
 
 pub use campbell::{campbell_from_points, CampbellPoint, CampbellResult, CriticalSpeed, Track};
 pub use harmonic::{synchronous_response, HarmonicResult};
