@@ -1,0 +1,658 @@
+//! What the FMI state machine drives: a [`Backend`] is one model instance that can be
+//! parameterised, started, advanced to exact times, read, saved and restored.
+//!
+//! [`SpindleBackend`] is the real one (a model file → `spindle::model::load_file` →
+//! `spindle_components::Simulation`); [`Oscillator`] is a built-in damped oscillator
+//! with a closed-form-free RK4 integration and a failure switch, used by the runtime's
+//! own tests of the state machine, independent of the model language.
+
+use std::path::PathBuf;
+
+use spindle_components::assembly::{ParamInfo, VariableInfo};
+use spindle_components::{ParamValue, Simulation, System};
+
+use super::layout::{self, ModelView};
+use crate::model::{self, Experiment, Override};
+
+/// A failed `advance_to`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum StepError {
+    /// The step could not be completed; the model is consistent at `last_time`
+    /// (reported as `fmi2Discard` with `fmi2LastSuccessfulTime`).
+    Discard { message: String, last_time: f64 },
+    /// The instance is unusable (reported as `fmi2Error`).
+    Error(String),
+}
+
+/// One model instance behind the FMI state machine. Indices are those of the
+/// [`ModelView`] lists (inputs, outputs, params, model params, states).
+pub trait Backend: Send {
+    fn view(&self) -> &ModelView;
+    /// Entering initialisation mode with this start time (outputs read during
+    /// initialisation are evaluated there).
+    fn prepare(&mut self, _t0: f64) {}
+    fn set_input(&mut self, i: usize, v: f64);
+    fn input(&self, i: usize) -> f64;
+    /// Sets one scalar of block parameter `index`; `running` after initialisation.
+    fn set_param(
+        &mut self,
+        index: usize,
+        element: Option<usize>,
+        x: f64,
+        running: bool,
+    ) -> Result<(), String>;
+    fn param(&self, index: usize, element: Option<usize>) -> Option<f64>;
+    /// Sets one scalar of a top-level model parameter (before initialisation only).
+    fn set_model_param(
+        &mut self,
+        index: usize,
+        element: Option<usize>,
+        x: f64,
+    ) -> Result<(), String>;
+    fn model_param(&self, index: usize, element: Option<usize>) -> Option<f64>;
+    fn output(&mut self, i: usize) -> Result<f64, String>;
+    fn state(&mut self, i: usize) -> Result<f64, String>;
+    /// Leaves initialisation: builds the integrator at `t0`.
+    fn start(&mut self, t0: f64, tolerance: Option<f64>) -> Result<(), String>;
+    fn advance_to(&mut self, t: f64) -> Result<(), StepError>;
+    fn time(&self) -> f64;
+    /// Everything needed to continue exactly from here, as bytes.
+    fn save(&self) -> Result<Vec<u8>, String>;
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
+    /// One line of integrator statistics for `logSolver`.
+    fn stats(&self) -> String;
+}
+
+/// Builds a fresh backend (at instantiation and at every `fmi2Reset`).
+pub type Factory = Box<dyn Fn() -> Result<Box<dyn Backend>, String> + Send>;
+
+// ---------------------------------------------------------------------------------
+// The real backend.
+
+enum Phase {
+    /// Before `fmi2ExitInitializationMode`: the built system, not yet integrating.
+    Pending(System),
+    Running(Simulation),
+    /// Temporarily moved out (only during a transition).
+    Empty,
+}
+
+/// A Spindle model loaded from the FMU's resources.
+pub struct SpindleBackend {
+    main: PathBuf,
+    overrides: Vec<Override>,
+    /// Top-level parameters set through FMI before initialisation, as overrides.
+    model_overrides: Vec<Override>,
+    /// Block parameter values set before initialisation (re-applied after a reload).
+    block_sets: Vec<(usize, ParamValue)>,
+    iface: layout::Interface,
+    view: ModelView,
+    phase: Phase,
+    t0: f64,
+    outputs: Option<Vec<f64>>,
+}
+
+/// The view of a loaded model.
+pub fn model_view(m: &model::Model) -> ModelView {
+    let sys = &m.system;
+    let inputs: Vec<(VariableInfo, f64)> = sys
+        .inputs()
+        .iter()
+        .cloned()
+        .zip(sys.input_values().iter().copied())
+        .collect();
+    let names = sys.unknown_names();
+    let starts = sys.initial_values();
+    let vars = sys.variables();
+    let states = names
+        .iter()
+        .take(sys.state_count())
+        .zip(starts)
+        .map(|(n, s)| {
+            let info = vars
+                .iter()
+                .find(|v| &v.name == n)
+                .cloned()
+                .unwrap_or(VariableInfo {
+                    name: n.clone(),
+                    unit: String::new(),
+                    description: "continuous state".into(),
+                });
+            (info, s)
+        })
+        .collect();
+    ModelView {
+        name: m.name.clone(),
+        description: m.description.clone(),
+        inputs,
+        outputs: sys.outputs().to_vec(),
+        params: sys.parameters(),
+        model_params: m.parameters.clone(),
+        states,
+        experiment: m.experiment.clone(),
+    }
+}
+
+/// The solver settings the CLI uses for a model's experiment, so the FMU reproduces
+/// `spindle simulate` exactly.
+pub fn solver_options(tolerance: f64) -> spindle_solver::Options {
+    spindle_solver::Options {
+        rtol: tolerance,
+        ..spindle_solver::Options::default()
+    }
+}
+
+fn fmt_real(x: f64) -> String {
+    // `{:?}` round-trips; the model language reads exponents.
+    format!("{x:?}")
+}
+
+impl SpindleBackend {
+    pub fn load(
+        main: PathBuf,
+        overrides: Vec<Override>,
+        iface: layout::Interface,
+    ) -> Result<Self, String> {
+        let m = model::load_file(&main, &overrides).map_err(|d| d.to_string())?;
+        let view = model_view(&m);
+        Ok(Self {
+            main,
+            overrides,
+            model_overrides: Vec::new(),
+            block_sets: Vec::new(),
+            iface,
+            t0: m.experiment.start,
+            view,
+            phase: Phase::Pending(m.system),
+            outputs: None,
+        })
+    }
+
+    fn invalidate(&mut self) {
+        self.outputs = None;
+    }
+
+    fn y_now(&self) -> Vec<f64> {
+        match &self.phase {
+            Phase::Pending(s) => s.initial_values(),
+            Phase::Running(sim) => sim.unknowns().to_vec(),
+            Phase::Empty => Vec::new(),
+        }
+    }
+}
+
+impl Backend for SpindleBackend {
+    fn view(&self) -> &ModelView {
+        &self.view
+    }
+
+    fn prepare(&mut self, t0: f64) {
+        self.t0 = t0;
+        self.invalidate();
+    }
+
+    fn set_input(&mut self, i: usize, v: f64) {
+        match &mut self.phase {
+            Phase::Pending(s) => s.set_input(i, v),
+            Phase::Running(sim) => sim.set_input(i, v),
+            Phase::Empty => {}
+        }
+        if let Some(x) = self.view.inputs.get_mut(i) {
+            x.1 = v;
+        }
+        self.invalidate();
+    }
+
+    fn input(&self, i: usize) -> f64 {
+        self.view.inputs.get(i).map_or(f64::NAN, |x| x.1)
+    }
+
+    fn set_param(
+        &mut self,
+        index: usize,
+        element: Option<usize>,
+        x: f64,
+        running: bool,
+    ) -> Result<(), String> {
+        let info = self.view.params.get(index).ok_or("no such parameter")?;
+        let path = info.path.clone();
+        let value = layout::with_param_element(&info.value, element, x)
+            .ok_or_else(|| format!("{path}: no such element"))?;
+        match &mut self.phase {
+            Phase::Pending(s) => s
+                .set_parameter(&path, value.clone(), running)
+                .map_err(|e| e.to_string())?,
+            Phase::Running(sim) => sim
+                .set_parameter(&path, value.clone())
+                .map_err(|e| e.to_string())?,
+            Phase::Empty => return Err("internal: no model".into()),
+        }
+        if !running {
+            self.block_sets.retain(|(i, _)| *i != index);
+            self.block_sets.push((index, value.clone()));
+        }
+        self.view.params[index].value = value;
+        self.invalidate();
+        Ok(())
+    }
+
+    fn param(&self, index: usize, element: Option<usize>) -> Option<f64> {
+        layout::param_element(&self.view.params.get(index)?.value, element)
+    }
+
+    fn set_model_param(
+        &mut self,
+        index: usize,
+        element: Option<usize>,
+        x: f64,
+    ) -> Result<(), String> {
+        let p = self
+            .view
+            .model_params
+            .get(index)
+            .ok_or("no such parameter")?;
+        let name = p.name.clone();
+        let value = layout::with_param_element(&p.value, element, x)
+            .ok_or_else(|| format!("{name}: no such element"))?;
+        let expr = match &value {
+            ParamValue::Real(r) => fmt_real(*r),
+            ParamValue::Bool(b) => b.to_string(),
+            ParamValue::Vector(v) => {
+                format!(
+                    "{{{}}}",
+                    v.iter()
+                        .map(|x| fmt_real(*x))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            }
+            ParamValue::Matrix(m) => format!(
+                "[{}]",
+                m.iter()
+                    .map(|r| r
+                        .iter()
+                        .map(|x| fmt_real(*x))
+                        .collect::<Vec<_>>()
+                        .join(", "))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        };
+        let mut model_overrides = self.model_overrides.clone();
+        model_overrides.retain(|o| o.name != name);
+        model_overrides.push(Override {
+            name: name.clone(),
+            expr,
+        });
+        let mut all = self.overrides.clone();
+        all.extend(model_overrides.iter().cloned());
+        let mut m = model::load_file(&self.main, &all).map_err(|d| d.to_string())?;
+        let mut view = model_view(&m);
+        // Re-apply what was set before, then check that the structure is unchanged.
+        for (i, v) in &self.block_sets {
+            let path = &self.view.params[*i].path;
+            m.system
+                .set_parameter(path, v.clone(), false)
+                .map_err(|e| e.to_string())?;
+            if let Some(p) = view.params.iter_mut().find(|p| &p.path == path) {
+                p.value = v.clone();
+            }
+        }
+        for (i, (_, v)) in self.view.inputs.iter().enumerate() {
+            if i < view.inputs.len() {
+                m.system.set_input(i, *v);
+                view.inputs[i].1 = *v;
+            }
+        }
+        let old = layout::variables(&self.view, &self.iface)?;
+        let new = layout::variables(&view, &self.iface)?;
+        let names = |v: &[layout::FmuVar]| v.iter().map(|x| x.name.clone()).collect::<Vec<_>>();
+        if names(&old) != names(&new) {
+            return Err(format!(
+                "changing `{name}` changes the model's structure (its variables); export the FMU with -p {name}=… instead"
+            ));
+        }
+        self.model_overrides = model_overrides;
+        self.view = view;
+        self.phase = Phase::Pending(m.system);
+        self.invalidate();
+        Ok(())
+    }
+
+    fn model_param(&self, index: usize, element: Option<usize>) -> Option<f64> {
+        layout::param_element(&self.view.model_params.get(index)?.value, element)
+    }
+
+    fn output(&mut self, i: usize) -> Result<f64, String> {
+        if self.outputs.is_none() {
+            let out = match &mut self.phase {
+                Phase::Pending(s) => {
+                    let y = s.initial_values();
+                    let mut out = vec![0.0; s.outputs().len()];
+                    s.eval_outputs(self.t0, &y, &mut out);
+                    out
+                }
+                Phase::Running(sim) => sim.outputs(),
+                Phase::Empty => return Err("internal: no model".into()),
+            };
+            self.outputs = Some(out);
+        }
+        self.outputs
+            .as_ref()
+            .and_then(|o| o.get(i).copied())
+            .ok_or_else(|| format!("no output {i}"))
+    }
+
+    fn state(&mut self, i: usize) -> Result<f64, String> {
+        self.y_now()
+            .get(i)
+            .copied()
+            .ok_or_else(|| format!("no state {i}"))
+    }
+
+    fn start(&mut self, t0: f64, tolerance: Option<f64>) -> Result<(), String> {
+        let system = match std::mem::replace(&mut self.phase, Phase::Empty) {
+            Phase::Pending(s) => s,
+            other => {
+                self.phase = other;
+                return Err("the model is already initialised".into());
+            }
+        };
+        let tol = tolerance.unwrap_or(self.view.experiment.tolerance);
+        self.t0 = t0;
+        let sim = Simulation::new(system, t0, solver_options(tol)).map_err(|e| e.to_string())?;
+        self.phase = Phase::Running(sim);
+        self.invalidate();
+        Ok(())
+    }
+
+    fn advance_to(&mut self, t: f64) -> Result<(), StepError> {
+        let Phase::Running(sim) = &mut self.phase else {
+            return Err(StepError::Error("the model is not initialised".into()));
+        };
+        self.outputs = None;
+        sim.advance_to(t).map_err(|e| StepError::Discard {
+            message: e.to_string(),
+            last_time: sim.t(),
+        })
+    }
+
+    fn time(&self) -> f64 {
+        match &self.phase {
+            Phase::Running(sim) => sim.t(),
+            _ => self.t0,
+        }
+    }
+
+    fn save(&self) -> Result<Vec<u8>, String> {
+        Err("saving the state of a Spindle simulation is not available in this build".into())
+    }
+
+    fn load(&mut self, _bytes: &[u8]) -> Result<(), String> {
+        Err("restoring the state of a Spindle simulation is not available in this build".into())
+    }
+
+    fn stats(&self) -> String {
+        match &self.phase {
+            Phase::Running(sim) => format!("{:?}", sim.stats()),
+            _ => "not started".into(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------
+// The built-in test model.
+
+/// `m·x″ + c·x′ + k·x = f`, states `x`, `v`; input `f`; outputs `x`, `v`; tunable `k`,
+/// `c`, `failAt` (a step reaching past `failAt` fails); fixed `m`, `x0[1..2]`, `clamp`.
+/// Integrated with classical RK4 at a fixed internal step, so results are deterministic.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Oscillator {
+    #[serde(skip, default = "Oscillator::empty_view")]
+    view: ModelView,
+    started: bool,
+    t: f64,
+    x: [f64; 2],
+    f: f64,
+    k: f64,
+    c: f64,
+    m: f64,
+    x0: [f64; 2],
+    clamp: bool,
+    fail_at: f64,
+    steps: u64,
+}
+
+impl Oscillator {
+    const H: f64 = 1e-3;
+
+    fn empty_view() -> ModelView {
+        ModelView {
+            name: String::new(),
+            description: String::new(),
+            inputs: vec![],
+            outputs: vec![],
+            params: vec![],
+            model_params: vec![],
+            states: vec![],
+            experiment: Experiment {
+                start: 0.0,
+                stop: 1.0,
+                interval: 0.01,
+                tolerance: 1e-6,
+            },
+        }
+    }
+
+    pub fn new() -> Self {
+        let mut o = Self {
+            view: Self::empty_view(),
+            started: false,
+            t: 0.0,
+            x: [0.0; 2],
+            f: 0.0,
+            k: 100.0,
+            c: 1.0,
+            m: 1.0,
+            x0: [0.1, 0.0],
+            clamp: false,
+            fail_at: f64::INFINITY,
+            steps: 0,
+        };
+        o.x = o.x0;
+        o.refresh_view();
+        o
+    }
+
+    fn refresh_view(&mut self) {
+        let vi = |n: &str, u: &str, d: &str| VariableInfo {
+            name: n.into(),
+            unit: u.into(),
+            description: d.into(),
+        };
+        let pi = |p: &str, v: ParamValue, u: &str, d: &str, t: bool| ParamInfo {
+            path: p.into(),
+            value: v,
+            unit: u.into(),
+            description: d.into(),
+            tunable: t,
+        };
+        self.view = ModelView {
+            name: "Oscillator".into(),
+            description: "Built-in damped oscillator for testing the FMU runtime".into(),
+            inputs: vec![(vi("f", "N", "force on the mass"), self.f)],
+            outputs: vec![vi("x", "m", "position"), vi("v", "m/s", "velocity")],
+            params: vec![
+                pi(
+                    "spring.k",
+                    ParamValue::Real(self.k),
+                    "N/m",
+                    "stiffness",
+                    true,
+                ),
+                pi(
+                    "damper.c",
+                    ParamValue::Real(self.c),
+                    "N.s/m",
+                    "damping",
+                    true,
+                ),
+                pi("mass.m", ParamValue::Real(self.m), "kg", "mass", false),
+                pi(
+                    "mass.x0",
+                    ParamValue::Vector(self.x0.to_vec()),
+                    "1",
+                    "initial position and velocity",
+                    false,
+                ),
+                pi(
+                    "mass.clamp",
+                    ParamValue::Bool(self.clamp),
+                    "1",
+                    "hold the mass still",
+                    false,
+                ),
+                pi(
+                    "test.failAt",
+                    ParamValue::Real(self.fail_at),
+                    "s",
+                    "a step reaching past this time fails",
+                    true,
+                ),
+            ],
+            model_params: vec![],
+            states: vec![
+                (vi("mass.s", "m", "position state"), self.x0[0]),
+                (vi("mass.w", "m/s", "velocity state"), self.x0[1]),
+            ],
+            experiment: Experiment {
+                start: 0.0,
+                stop: 1.0,
+                interval: 0.01,
+                tolerance: 1e-6,
+            },
+        };
+    }
+
+    fn rhs(&self, x: [f64; 2]) -> [f64; 2] {
+        if self.clamp {
+            return [0.0, 0.0];
+        }
+        [x[1], (self.f - self.c * x[1] - self.k * x[0]) / self.m]
+    }
+
+    fn rk4(&mut self, h: f64) {
+        let a = |x: [f64; 2], k: [f64; 2], s: f64| [x[0] + s * k[0], x[1] + s * k[1]];
+        let k1 = self.rhs(self.x);
+        let k2 = self.rhs(a(self.x, k1, h / 2.0));
+        let k3 = self.rhs(a(self.x, k2, h / 2.0));
+        let k4 = self.rhs(a(self.x, k3, h));
+        for i in 0..2 {
+            self.x[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+        }
+        self.t += h;
+        self.steps += 1;
+    }
+}
+
+impl Default for Oscillator {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Backend for Oscillator {
+    fn view(&self) -> &ModelView {
+        &self.view
+    }
+    fn set_input(&mut self, _i: usize, v: f64) {
+        self.f = v;
+        self.view.inputs[0].1 = v;
+    }
+    fn input(&self, _i: usize) -> f64 {
+        self.f
+    }
+    fn set_param(
+        &mut self,
+        index: usize,
+        element: Option<usize>,
+        x: f64,
+        _running: bool,
+    ) -> Result<(), String> {
+        match (index, element) {
+            (0, None) => self.k = x,
+            (1, None) => self.c = x,
+            (2, None) if x > 0.0 => self.m = x,
+            (2, None) => return Err(format!("mass.m must be positive, got {x}")),
+            (3, Some(i @ 0..=1)) => {
+                self.x0[i] = x;
+                if !self.started {
+                    self.x = self.x0;
+                }
+            }
+            (4, None) => self.clamp = x != 0.0,
+            (5, None) => self.fail_at = x,
+            _ => return Err("no such parameter".into()),
+        }
+        self.refresh_view();
+        Ok(())
+    }
+    fn param(&self, index: usize, element: Option<usize>) -> Option<f64> {
+        layout::param_element(&self.view.params.get(index)?.value, element)
+    }
+    fn set_model_param(&mut self, _: usize, _: Option<usize>, _: f64) -> Result<(), String> {
+        Err("no model parameters".into())
+    }
+    fn model_param(&self, _: usize, _: Option<usize>) -> Option<f64> {
+        None
+    }
+    fn output(&mut self, i: usize) -> Result<f64, String> {
+        self.x
+            .get(i)
+            .copied()
+            .ok_or_else(|| "no such output".into())
+    }
+    fn state(&mut self, i: usize) -> Result<f64, String> {
+        self.output(i)
+    }
+    fn start(&mut self, t0: f64, _tolerance: Option<f64>) -> Result<(), String> {
+        self.t = t0;
+        self.x = self.x0;
+        self.started = true;
+        Ok(())
+    }
+    fn advance_to(&mut self, t: f64) -> Result<(), StepError> {
+        while self.t < t {
+            let h = (t - self.t).min(Self::H);
+            if self.t + h > self.fail_at {
+                return Err(StepError::Discard {
+                    message: format!(
+                        "test failure: the step reaches past failAt = {}",
+                        self.fail_at
+                    ),
+                    last_time: self.t,
+                });
+            }
+            self.rk4(h);
+            if t - self.t < 1e-12 * t.abs().max(1.0) {
+                self.t = t;
+            }
+        }
+        Ok(())
+    }
+    fn time(&self) -> f64 {
+        self.t
+    }
+    fn save(&self) -> Result<Vec<u8>, String> {
+        serde_json::to_vec(self).map_err(|e| e.to_string())
+    }
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let mut o: Oscillator = serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
+        o.refresh_view();
+        *self = o;
+        Ok(())
+    }
+    fn stats(&self) -> String {
+        format!("RK4 steps: {}", self.steps)
+    }
+}

@@ -1,0 +1,689 @@
+//! One FMU instance: the FMI 2.0 Co-Simulation state machine, value references, logging
+//! and FMU states, over a [`Backend`].
+
+use std::ffi::{CStr, CString};
+use std::os::raw::c_char;
+
+use spindle_fmi::description::{Causality, Variability};
+use spindle_fmi::types::*;
+
+use super::backend::{Backend, Factory, StepError};
+use super::layout::{self, FmuVar, VarKind, VarType};
+
+/// Marks a live instance, so that a stale or foreign pointer is refused, not followed.
+pub const MAGIC: u64 = 0x5350_494e_444c_4531; // "SPINDLE1"
+
+/// The states of the Co-Simulation state machine (FMI 2.0, section 4.2.4) that a
+/// synchronous slave can be in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+    Error,
+}
+
+impl Mode {
+    fn code(self) -> u8 {
+        self as u8
+    }
+    fn from_code(c: u8) -> Option<Self> {
+        use Mode::*;
+        [
+            Instantiated,
+            InitializationMode,
+            StepComplete,
+            StepFailed,
+            Terminated,
+            Error,
+        ]
+        .get(usize::from(c))
+        .copied()
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Instantiated => "Instantiated",
+            Mode::InitializationMode => "InitializationMode",
+            Mode::StepComplete => "StepComplete",
+            Mode::StepFailed => "StepFailed",
+            Mode::Terminated => "Terminated",
+            Mode::Error => "Error",
+        }
+    }
+}
+
+/// Log categories, as declared in `LogCategories`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    Events = 0,
+    StatusError = 1,
+    Solver = 2,
+    All = 3,
+}
+
+impl Category {
+    pub fn name(self) -> &'static str {
+        LOG_CATEGORIES[self as usize].0
+    }
+    fn cname(self) -> &'static CStr {
+        match self {
+            Category::Events => c"logEvents",
+            Category::StatusError => c"logStatusError",
+            Category::Solver => c"logSolver",
+            Category::All => c"logAll",
+        }
+    }
+}
+
+/// An `fmi2FMUstate`: a complete copy of an instance's dynamic state.
+pub struct SavedState {
+    pub guid: String,
+    pub mode: Mode,
+    pub time: f64,
+    pub last_successful_time: f64,
+    pub terminated: bool,
+    pub backend: Vec<u8>,
+}
+
+const STATE_MAGIC: &[u8; 8] = b"SPNDLST1";
+
+impl SavedState {
+    /// Self-describing bytes: magic, GUID, mode, times (bit patterns), backend bytes.
+    pub fn to_bytes(&self) -> Vec<u8> {
+        let mut b = Vec::with_capacity(64 + self.backend.len());
+        b.extend_from_slice(STATE_MAGIC);
+        b.extend_from_slice(&(self.guid.len() as u64).to_le_bytes());
+        b.extend_from_slice(self.guid.as_bytes());
+        b.push(self.mode.code());
+        b.extend_from_slice(&self.time.to_bits().to_le_bytes());
+        b.extend_from_slice(&self.last_successful_time.to_bits().to_le_bytes());
+        b.push(u8::from(self.terminated));
+        b.extend_from_slice(&(self.backend.len() as u64).to_le_bytes());
+        b.extend_from_slice(&self.backend);
+        b
+    }
+
+    pub fn from_bytes(b: &[u8]) -> Result<Self, String> {
+        let bad = || "the bytes are not a serialized Spindle FMU state".to_string();
+        let mut p = 0usize;
+        let mut take = |n: usize| -> Result<&[u8], String> {
+            let s = b
+                .get(p..p.checked_add(n).ok_or_else(bad)?)
+                .ok_or_else(bad)?;
+            p += n;
+            Ok(s)
+        };
+        if take(8)? != STATE_MAGIC {
+            return Err(bad());
+        }
+        let u64_of = |s: &[u8]| u64::from_le_bytes(s.try_into().expect("8 bytes"));
+        let glen = usize::try_from(u64_of(take(8)?)).map_err(|_| bad())?;
+        let guid = String::from_utf8(take(glen)?.to_vec()).map_err(|_| bad())?;
+        let mode = Mode::from_code(take(1)?[0]).ok_or_else(bad)?;
+        let time = f64::from_bits(u64_of(take(8)?));
+        let last_successful_time = f64::from_bits(u64_of(take(8)?));
+        let terminated = take(1)?[0] != 0;
+        let blen = usize::try_from(u64_of(take(8)?)).map_err(|_| bad())?;
+        let backend = take(blen)?.to_vec();
+        if p != b.len() {
+            return Err(bad());
+        }
+        Ok(Self {
+            guid,
+            mode,
+            time,
+            last_successful_time,
+            terminated,
+            backend,
+        })
+    }
+}
+
+/// An FMU instance (what `fmi2Component` points to).
+pub struct Instance {
+    pub magic: u64,
+    pub name: CString,
+    callbacks: fmi2CallbackFunctions,
+    logging_on: bool,
+    /// Enabled categories (by `Category as usize`).
+    categories: [bool; 4],
+    pub mode: Mode,
+    factory: Factory,
+    backend: Box<dyn Backend>,
+    vars: Vec<FmuVar>,
+    guid: String,
+    start_time: f64,
+    stop_time: Option<f64>,
+    tolerance: Option<f64>,
+    time: f64,
+    last_successful_time: f64,
+    terminated: bool,
+    /// Strings handed out by `fmi2GetString`/`fmi2GetStringStatus` (valid until the next call).
+    strings: Vec<CString>,
+}
+
+fn c_string(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).expect("NULs replaced")
+}
+
+/// Outcome of a call that has already logged its reason.
+pub type Res<T = ()> = Result<T, fmi2Status>;
+
+impl Instance {
+    pub fn new(
+        name: &str,
+        callbacks: fmi2CallbackFunctions,
+        logging_on: bool,
+        guid: String,
+        factory: Factory,
+        backend: Box<dyn Backend>,
+        iface: &layout::Interface,
+    ) -> Result<Self, String> {
+        let vars = layout::variables(backend.view(), iface)?;
+        let start_time = backend.view().experiment.start;
+        Ok(Self {
+            magic: MAGIC,
+            name: c_string(name),
+            callbacks,
+            logging_on,
+            categories: [true; 4],
+            mode: Mode::Instantiated,
+            factory,
+            backend,
+            vars,
+            guid,
+            start_time,
+            stop_time: None,
+            tolerance: None,
+            time: start_time,
+            last_successful_time: start_time,
+            terminated: false,
+            strings: Vec::new(),
+        })
+    }
+
+    /// Sends a message to the importer's logger. Errors are always reported; other
+    /// categories only with debug logging on and the category enabled.
+    pub fn log(&self, status: fmi2Status, cat: Category, msg: &str) {
+        let wanted = cat == Category::StatusError
+            || (self.logging_on
+                && (self.categories[cat as usize] || self.categories[Category::All as usize]));
+        if !wanted {
+            return;
+        }
+        log_to(&self.callbacks, &self.name, status, cat, msg);
+    }
+
+    /// Logs `msg` as an error and returns `fmi2Error`.
+    pub fn fail(&self, msg: &str) -> fmi2Status {
+        self.log(fmi2Status::fmi2Error, Category::StatusError, msg);
+        fmi2Status::fmi2Error
+    }
+
+    /// Logs the call itself under `logAll`.
+    pub fn trace(&self, call: &str) {
+        if self.logging_on && self.categories[Category::All as usize] {
+            log_to(
+                &self.callbacks,
+                &self.name,
+                fmi2Status::fmi2OK,
+                Category::All,
+                &format!("{call} (state {})", self.mode.name()),
+            );
+        }
+    }
+
+    /// Refuses a call made in the wrong state.
+    pub fn require(&self, call: &str, allowed: &[Mode]) -> Res {
+        if allowed.contains(&self.mode) {
+            Ok(())
+        } else {
+            let names: Vec<&str> = allowed.iter().map(|m| m.name()).collect();
+            Err(self.fail(&format!(
+                "{call} is not allowed in state {}; allowed in: {}",
+                self.mode.name(),
+                names.join(", ")
+            )))
+        }
+    }
+
+    /// Marks the instance unusable after an internal error (e.g. a caught panic).
+    pub fn poison(&mut self, msg: &str) -> fmi2Status {
+        self.mode = Mode::Error;
+        self.fail(msg)
+    }
+
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[String]) -> Res {
+        let mut cats = [categories.is_empty(); 4];
+        for c in categories {
+            match LOG_CATEGORIES.iter().position(|(n, _)| n == c) {
+                Some(i) => cats[i] = true,
+                None => {
+                    let names: Vec<&str> = LOG_CATEGORIES.iter().map(|(n, _)| *n).collect();
+                    return Err(self.fail(&format!(
+                        "fmi2SetDebugLogging: unknown log category {c:?}; the categories are {}",
+                        names.join(", ")
+                    )));
+                }
+            }
+        }
+        self.logging_on = on;
+        self.categories = cats;
+        Ok(())
+    }
+
+    pub fn setup_experiment(&mut self, tol: Option<f64>, start: f64, stop: Option<f64>) -> Res {
+        self.require("fmi2SetupExperiment", &[Mode::Instantiated])?;
+        if !start.is_finite() {
+            return Err(self.fail(&format!(
+                "fmi2SetupExperiment: start time {start} is not finite"
+            )));
+        }
+        if let Some(s) = stop {
+            if s.is_nan() || s < start {
+                return Err(self.fail(&format!(
+                    "fmi2SetupExperiment: stop time {s} is before the start time {start}"
+                )));
+            }
+        }
+        if let Some(t) = tol {
+            if !(t > 0.0 && t < 1.0) {
+                return Err(self.fail(&format!(
+                    "fmi2SetupExperiment: tolerance {t} must be in (0, 1)"
+                )));
+            }
+        }
+        self.tolerance = tol;
+        self.start_time = start;
+        self.stop_time = stop;
+        self.time = start;
+        self.last_successful_time = start;
+        Ok(())
+    }
+
+    pub fn enter_initialization_mode(&mut self) -> Res {
+        self.require("fmi2EnterInitializationMode", &[Mode::Instantiated])?;
+        self.backend.prepare(self.start_time);
+        self.mode = Mode::InitializationMode;
+        Ok(())
+    }
+
+    pub fn exit_initialization_mode(&mut self) -> Res {
+        self.require("fmi2ExitInitializationMode", &[Mode::InitializationMode])?;
+        if let Err(e) = self.backend.start(self.start_time, self.tolerance) {
+            self.mode = Mode::Error;
+            return Err(self.fail(&format!("initialisation failed: {e}")));
+        }
+        self.time = self.start_time;
+        self.last_successful_time = self.start_time;
+        self.mode = Mode::StepComplete;
+        Ok(())
+    }
+
+    pub fn terminate(&mut self) -> Res {
+        self.require("fmi2Terminate", &[Mode::StepComplete, Mode::StepFailed])?;
+        self.log(
+            fmi2Status::fmi2OK,
+            Category::Solver,
+            &format!("terminated at t = {}: {}", self.time, self.backend.stats()),
+        );
+        self.mode = Mode::Terminated;
+        Ok(())
+    }
+
+    pub fn reset(&mut self) -> Res {
+        match (self.factory)() {
+            Ok(b) => {
+                self.backend = b;
+                self.start_time = self.backend.view().experiment.start;
+                self.stop_time = None;
+                self.tolerance = None;
+                self.time = self.start_time;
+                self.last_successful_time = self.start_time;
+                self.terminated = false;
+                self.mode = Mode::Instantiated;
+                Ok(())
+            }
+            Err(e) => {
+                self.mode = Mode::Error;
+                Err(self.fail(&format!("fmi2Reset: rebuilding the model failed: {e}")))
+            }
+        }
+    }
+
+    fn var(&self, call: &str, vr: fmi2ValueReference) -> Res<&FmuVar> {
+        match self.vars.get(vr as usize) {
+            Some(v) if v.vr == vr => Ok(v),
+            _ => Err(self.fail(&format!(
+                "{call}: unknown value reference {vr} (this FMU has {} variables, 0…{})",
+                self.vars.len(),
+                self.vars.len().saturating_sub(1)
+            ))),
+        }
+    }
+
+    const GET_MODES: [Mode; 5] = [
+        Mode::InitializationMode,
+        Mode::StepComplete,
+        Mode::StepFailed,
+        Mode::Terminated,
+        Mode::Error,
+    ];
+
+    fn get_value(&mut self, call: &str, vr: fmi2ValueReference, ty: VarType) -> Res<f64> {
+        let v = self.var(call, vr)?.clone();
+        if v.ty != ty {
+            return Err(self.fail(&format!(
+                "{call}: variable {} (value reference {vr}) is {:?}, not {:?}",
+                v.name, v.ty, ty
+            )));
+        }
+        let r = match v.kind {
+            VarKind::Input(i) => Ok(self.backend.input(i)),
+            VarKind::Output(i) => self.backend.output(i),
+            VarKind::State(i) => self.backend.state(i),
+            VarKind::Param { index, element } => self
+                .backend
+                .param(index, element)
+                .ok_or_else(|| "no such parameter element".to_string()),
+            VarKind::ModelParam { index, element } => self
+                .backend
+                .model_param(index, element)
+                .ok_or_else(|| "no such parameter element".to_string()),
+        };
+        r.map_err(|e| self.fail(&format!("{call}: {}: {e}", v.name)))
+    }
+
+    fn set_value(&mut self, call: &str, vr: fmi2ValueReference, ty: VarType, x: f64) -> Res {
+        let v = self.var(call, vr)?.clone();
+        if v.ty != ty {
+            return Err(self.fail(&format!(
+                "{call}: variable {} (value reference {vr}) is {:?}, not {:?}",
+                v.name, v.ty, ty
+            )));
+        }
+        let before_init = matches!(self.mode, Mode::Instantiated | Mode::InitializationMode);
+        match v.causality {
+            Causality::Input => {
+                if !x.is_finite() {
+                    return Err(self.fail(&format!("{call}: input {} set to {x}", v.name)));
+                }
+            }
+            Causality::Parameter => {
+                if !before_init && v.variability != Variability::Tunable {
+                    return Err(self.fail(&format!(
+                        "{call}: {} is a fixed parameter; it can only be set before fmi2ExitInitializationMode",
+                        v.name
+                    )));
+                }
+                if !x.is_finite() {
+                    return Err(self.fail(&format!("{call}: parameter {} set to {x}", v.name)));
+                }
+            }
+            _ => {
+                return Err(self.fail(&format!(
+                    "{call}: {} has causality {} and cannot be set",
+                    v.name, v.causality
+                )))
+            }
+        }
+        let r = match v.kind {
+            VarKind::Input(i) => {
+                self.backend.set_input(i, x);
+                Ok(())
+            }
+            VarKind::Param { index, element } => {
+                self.backend.set_param(index, element, x, !before_init)
+            }
+            VarKind::ModelParam { index, element } => {
+                self.backend.set_model_param(index, element, x)
+            }
+            _ => Err("not settable".into()),
+        };
+        r.map_err(|e| self.fail(&format!("{call}: {}: {e}", v.name)))
+    }
+
+    pub fn get_real(&mut self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Res {
+        self.require("fmi2GetReal", &Self::GET_MODES)?;
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = self.get_value("fmi2GetReal", *vr, VarType::Real)?;
+        }
+        Ok(())
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[fmi2ValueReference], out: &mut [fmi2Boolean]) -> Res {
+        self.require("fmi2GetBoolean", &Self::GET_MODES)?;
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            *o = fmi2Boolean::from(self.get_value("fmi2GetBoolean", *vr, VarType::Boolean)? != 0.0);
+        }
+        Ok(())
+    }
+
+    /// This FMU has no Integer or String variables: any value reference is unknown.
+    pub fn no_such_type(&mut self, call: &str, vrs: &[fmi2ValueReference], get: bool) -> Res {
+        let modes: &[Mode] = if get {
+            &Self::GET_MODES
+        } else {
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::StepComplete,
+            ]
+        };
+        self.require(call, modes)?;
+        match vrs.first() {
+            None => Ok(()),
+            Some(vr) => Err(self.fail(&format!(
+                "{call}: unknown value reference {vr}: this FMU has no variables of that type"
+            ))),
+        }
+    }
+
+    pub fn set_real(&mut self, vrs: &[fmi2ValueReference], vals: &[f64]) -> Res {
+        self.require(
+            "fmi2SetReal",
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::StepComplete,
+            ],
+        )?;
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.set_value("fmi2SetReal", *vr, VarType::Real, *x)?;
+        }
+        Ok(())
+    }
+
+    pub fn set_boolean(&mut self, vrs: &[fmi2ValueReference], vals: &[fmi2Boolean]) -> Res {
+        self.require(
+            "fmi2SetBoolean",
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::StepComplete,
+            ],
+        )?;
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.set_value(
+                "fmi2SetBoolean",
+                *vr,
+                VarType::Boolean,
+                f64::from(u8::from(*x != 0)),
+            )?;
+        }
+        Ok(())
+    }
+
+    pub fn do_step(&mut self, t: f64, h: f64) -> Res<fmi2Status> {
+        self.require("fmi2DoStep", &[Mode::StepComplete])?;
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(self.fail(&format!(
+                "fmi2DoStep: the communication step size must be positive and finite, got {h}"
+            )));
+        }
+        let eps = (1e-9 * self.time.abs().max(1.0)).min(1e-3 * h);
+        if !t.is_finite() || (t - self.time).abs() > eps {
+            return Err(self.fail(&format!(
+                "fmi2DoStep: the communication point {t} is not the current time {} of the FMU",
+                self.time
+            )));
+        }
+        let target = t + h;
+        if let Some(stop) = self.stop_time {
+            if target > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(self.fail(&format!(
+                    "fmi2DoStep: the step to {target} goes past the stop time {stop} given to fmi2SetupExperiment"
+                )));
+            }
+        }
+        let result = if target > self.backend.time() {
+            self.backend.advance_to(target)
+        } else {
+            Ok(())
+        };
+        match result {
+            Ok(()) => {
+                self.time = target;
+                self.last_successful_time = target;
+                self.log(
+                    fmi2Status::fmi2OK,
+                    Category::Solver,
+                    &format!("step to t = {target}: {}", self.backend.stats()),
+                );
+                Ok(fmi2Status::fmi2OK)
+            }
+            Err(StepError::Discard { message, last_time }) => {
+                self.mode = Mode::StepFailed;
+                self.terminated = true;
+                self.last_successful_time = last_time;
+                self.time = last_time;
+                self.log(
+                    fmi2Status::fmi2Discard,
+                    Category::StatusError,
+                    &format!(
+                        "fmi2DoStep from {t} to {target} failed; the FMU is consistent at t = {last_time} (fmi2LastSuccessfulTime): {message}"
+                    ),
+                );
+                Ok(fmi2Status::fmi2Discard)
+            }
+            Err(StepError::Error(message)) => {
+                self.mode = Mode::Error;
+                Err(self.fail(&format!(
+                    "fmi2DoStep from {t} to {target} failed: {message}"
+                )))
+            }
+        }
+    }
+
+    pub fn get_state(&mut self) -> Res<SavedState> {
+        self.require(
+            "fmi2GetFMUstate",
+            &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
+        )?;
+        let backend = self
+            .backend
+            .save()
+            .map_err(|e| self.fail(&format!("fmi2GetFMUstate: {e}")))?;
+        Ok(SavedState {
+            guid: self.guid.clone(),
+            mode: self.mode,
+            time: self.time,
+            last_successful_time: self.last_successful_time,
+            terminated: self.terminated,
+            backend,
+        })
+    }
+
+    pub fn set_state(&mut self, s: &SavedState) -> Res {
+        self.require(
+            "fmi2SetFMUstate",
+            &[
+                Mode::StepComplete,
+                Mode::StepFailed,
+                Mode::Terminated,
+                Mode::Error,
+            ],
+        )?;
+        if s.guid != self.guid {
+            return Err(self.fail(&format!(
+                "fmi2SetFMUstate: the state belongs to another FMU (GUID {}, this one is {})",
+                s.guid, self.guid
+            )));
+        }
+        if let Err(e) = self.backend.load(&s.backend) {
+            self.mode = Mode::Error;
+            return Err(self.fail(&format!("fmi2SetFMUstate: {e}")));
+        }
+        self.mode = s.mode;
+        self.time = s.time;
+        self.last_successful_time = s.last_successful_time;
+        self.terminated = s.terminated;
+        Ok(())
+    }
+
+    pub fn get_real_status(&mut self, kind: fmi2StatusKind) -> Res<f64> {
+        self.require(
+            "fmi2GetRealStatus",
+            &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
+        )?;
+        if kind == fmi2LastSuccessfulTime {
+            Ok(self.last_successful_time)
+        } else {
+            Err(self.fail(&format!(
+                "fmi2GetRealStatus: status kind {kind} has no Real value (only fmi2LastSuccessfulTime = 2)"
+            )))
+        }
+    }
+
+    pub fn get_boolean_status(&mut self, kind: fmi2StatusKind) -> Res<bool> {
+        self.require(
+            "fmi2GetBooleanStatus",
+            &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
+        )?;
+        if kind == fmi2Terminated {
+            Ok(self.terminated)
+        } else {
+            Err(self.fail(&format!(
+                "fmi2GetBooleanStatus: status kind {kind} has no Boolean value (only fmi2Terminated = 3)"
+            )))
+        }
+    }
+
+    /// Keeps a string alive until the next string-returning call.
+    pub fn hold_string(&mut self, s: &str) -> *const c_char {
+        self.strings.clear();
+        self.strings.push(c_string(s));
+        self.strings[0].as_ptr()
+    }
+
+    pub fn guid(&self) -> &str {
+        &self.guid
+    }
+}
+
+/// Calls the logger as `logger(env, name, status, category, "%s", message)`, so that a
+/// `%` in the message can never be read as a format directive.
+pub fn log_to(
+    cb: &fmi2CallbackFunctions,
+    name: &CStr,
+    status: fmi2Status,
+    cat: Category,
+    msg: &str,
+) {
+    let Some(logger) = cb.logger else { return };
+    let msg = c_string(msg);
+    // SAFETY: the importer's logger is a C variadic function with this signature; every
+    // pointer is a valid NUL-terminated string for the duration of the call.
+    unsafe {
+        logger(
+            cb.componentEnvironment,
+            name.as_ptr(),
+            status,
+            cat.cname().as_ptr(),
+            c"%s".as_ptr(),
+            msg.as_ptr(),
+        );
+    }
+}
