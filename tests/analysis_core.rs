@@ -751,3 +751,19 @@ fn tuning_places_a_forward_critical_speed_and_its_damping() {
         pl.params[0]
     );
 }
+
+#[test]
+fn fundamental_fit_recovers_amplitude_and_phase() {
+    use spindle::analysis::harmonic::fundamental;
+    let w = 300.0;
+    let x = c64::new(0.3, -1.2);
+    let t: Vec<f64> = (0..1000).map(|k| k as f64 * 1e-4).collect();
+    let v: Vec<f64> = t
+        .iter()
+        .map(|&t| 0.7 + (x * c64::new((w * t).cos(), (w * t).sin())).re)
+        .collect();
+    let (a, xh) = fundamental(&t, &v, w, 0.02).unwrap();
+    assert!((a - 0.7).abs() < 1e-12);
+    assert!((xh - x).norm() < 1e-12);
+    assert!(fundamental(&t[..3], &v[..3], w, 0.0).is_none());
+}

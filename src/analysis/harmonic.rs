@@ -290,3 +290,34 @@ pub fn synchronous_response<P: Plant + ?Sized>(
         unknown_names: jac.unknown_names.clone(),
     })
 }
+
+/// Mean and first-harmonic phasor of a sampled signal at angular frequency `omega` by
+/// least squares on `v ≈ a + Re(X·e^{iωt})` over the samples with `t ≥ t_from` (for a
+/// time simulation that has reached its periodic steady state). `None` with fewer than
+/// four samples or a degenerate fit.
+pub fn fundamental(time: &[f64], values: &[f64], omega: f64, t_from: f64) -> Option<(f64, c64)> {
+    // Normal equations of the 3-parameter fit [1, cos ωt, −sin ωt]·[a, Re X, Im X].
+    let mut m = [[0.0f64; 3]; 3];
+    let mut r = [0.0f64; 3];
+    let mut count = 0;
+    for (&t, &v) in time.iter().zip(values) {
+        if t < t_from || !v.is_finite() {
+            continue;
+        }
+        let b = [1.0, (omega * t).cos(), -(omega * t).sin()];
+        for i in 0..3 {
+            for j in 0..3 {
+                m[i][j] += b[i] * b[j];
+            }
+            r[i] += b[i] * v;
+        }
+        count += 1;
+    }
+    if count < 4 {
+        return None;
+    }
+    let a = Mat::from_fn(3, 3, |i, j| m[i][j]);
+    let b = Mat::from_fn(3, 1, |i, _| r[i]);
+    let x = solve(&a, &b)?;
+    Some((x[(0, 0)], c64::new(x[(1, 0)], x[(2, 0)])))
+}
