@@ -1,0 +1,578 @@
+//! Integration tests of the Assembly: wiring rules, errors, ordering, algebraic loops,
+//! sparsity, and the Simulation driver on assembled systems.
+
+use std::collections::BTreeMap;
+
+use spindle_components::{
+    Assembly, AssemblyError, Block, Feedthrough, ParamValue, Params, PortRef, PortSpec, Simulation,
+    System,
+};
+use spindle_solver::{DaeSystem, MassMatrix, Options, Tolerance};
+
+fn p(pairs: &[(&str, f64)]) -> BTreeMap<String, ParamValue> {
+    pairs
+        .iter()
+        .map(|(k, v)| (k.to_string(), ParamValue::Real(*v)))
+        .collect()
+}
+
+fn lib(asm: &mut Assembly, name: &str, ty: &str, params: &[(&str, f64)]) {
+    asm.add_from_library(name, ty, p(params))
+        .unwrap_or_else(|e| panic!("{name}: {e:?}"));
+}
+
+fn c(a: &str, b: &str) -> (PortRef, PortRef) {
+    let r = |s: &str| match s.split_once('.') {
+        Some((i, port)) => PortRef::new(i, port),
+        None => PortRef::top(s),
+    };
+    (r(a), r(b))
+}
+
+fn connect(asm: &mut Assembly, a: &str, b: &str) {
+    let (x, y) = c(a, b);
+    asm.connect(x, y)
+        .unwrap_or_else(|e| panic!("{a} -> {b}: {e}"));
+}
+
+fn tight() -> Options {
+    Options {
+        rtol: 1e-9,
+        atol: Tolerance::Scalar(1e-11),
+        ..Options::default()
+    }
+}
+
+/// A test block with one input that has a default, and a unit on each port.
+struct Probe {
+    inputs: Vec<PortSpec>,
+    outputs: Vec<PortSpec>,
+    params: Params,
+}
+
+impl Probe {
+    fn new(in_unit: &str, out_unit: &str, default: Option<f64>) -> Self {
+        let mut u = PortSpec::scalar("u", in_unit, "probe input");
+        u.default = default;
+        Self {
+            inputs: vec![u],
+            outputs: vec![PortSpec::scalar("y", out_unit, "probe output = 2 u")],
+            params: Params::default(),
+        }
+    }
+}
+
+impl Block for Probe {
+    fn type_name(&self) -> &str {
+        "Test.Probe"
+    }
+    fn inputs(&self) -> &[PortSpec] {
+        &self.inputs
+    }
+    fn outputs(&self) -> &[PortSpec] {
+        &self.outputs
+    }
+    fn params(&self) -> &Params {
+        &self.params
+    }
+    fn feedthrough(&self) -> Feedthrough {
+        Feedthrough::All
+    }
+    fn outputs_eval(&self, _t: f64, _x: &[f64], u: &[f64], y: &mut [f64]) {
+        y[0] = 2.0 * u[0];
+    }
+}
+
+fn values(sys: &mut System, t: f64) -> BTreeMap<String, f64> {
+    let y = sys.initial_values_at(t);
+    let mut out = vec![0.0; sys.variables().len()];
+    sys.eval_variables(t, &y, &mut out);
+    sys.variables()
+        .iter()
+        .map(|v| v.name.clone())
+        .zip(out)
+        .collect()
+}
+
+#[test]
+fn fan_out_drives_every_input() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "src", "Blocks.Sources.Constant", &[("k", 3.0)]);
+    lib(&mut asm, "g1", "Blocks.Math.Gain", &[("k", 2.0)]);
+    lib(&mut asm, "g2", "Blocks.Math.Gain", &[("k", -1.0)]);
+    asm.add_output("y1", 1, "", "first").unwrap();
+    connect(&mut asm, "src.y", "g1.u");
+    connect(&mut asm, "src.y", "g2.u");
+    connect(&mut asm, "g1.y", "y1");
+    let mut sys = asm.build().unwrap();
+    let v = values(&mut sys, 0.0);
+    assert_eq!(v["g1.y"], 6.0);
+    assert_eq!(v["g2.y"], -3.0);
+    assert_eq!(v["y1"], 6.0);
+    let mut out = [0.0];
+    sys.eval_outputs(0.0, &[], &mut out);
+    assert_eq!(out, [6.0]);
+}
+
+#[test]
+fn two_drivers_are_refused_naming_both() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "a", "Blocks.Sources.Constant", &[]);
+    lib(&mut asm, "b", "Blocks.Sources.Constant", &[]);
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[]);
+    connect(&mut asm, "a.y", "g.u");
+    let (x, y) = c("b.y", "g.u");
+    let e = asm.connect(x, y).unwrap_err();
+    assert_eq!(
+        e,
+        AssemblyError::TwoDrivers {
+            input: PortRef::new("g", "u"),
+            first: PortRef::new("a", "y"),
+            second: PortRef::new("b", "y"),
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "`g.u` has two drivers, `a.y` and `b.y`: an input takes exactly one connection"
+    );
+    // the refused connection changed nothing: the system builds with a's value
+    let mut sys = asm.build().unwrap();
+    assert_eq!(values(&mut sys, 0.0)["g.y"], 1.0);
+}
+
+#[test]
+fn unconnected_input_is_an_error_unless_it_has_a_default() {
+    let mut asm = Assembly::new();
+    asm.add_block("with", Box::new(Probe::new("", "", Some(1.5))))
+        .unwrap();
+    asm.add_block("without", Box::new(Probe::new("", "", None)))
+        .unwrap();
+    let errs = asm.build().err().unwrap();
+    assert_eq!(
+        errs,
+        vec![AssemblyError::Unconnected {
+            input: PortRef::new("without", "u")
+        }]
+    );
+    assert_eq!(
+        errs[0].to_string(),
+        "input `without.u` is not connected and has no default value"
+    );
+
+    let mut asm = Assembly::new();
+    asm.add_block("with", Box::new(Probe::new("", "", Some(1.5))))
+        .unwrap();
+    let mut sys = asm.build().unwrap();
+    assert_eq!(values(&mut sys, 0.0)["with.y"], 3.0);
+}
+
+#[test]
+fn size_and_unit_mismatches_are_refused() {
+    let mut asm = Assembly::new();
+    asm.add_from_library(
+        "mg",
+        "Blocks.Math.MatrixGain",
+        BTreeMap::from([(
+            "K".to_string(),
+            ParamValue::Matrix(vec![vec![1.0], vec![2.0]]),
+        )]),
+    )
+    .unwrap();
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[]);
+    let e = asm
+        .connect(PortRef::new("mg", "y"), PortRef::new("g", "u"))
+        .unwrap_err();
+    assert!(matches!(
+        e,
+        AssemblyError::SizeMismatch {
+            from_size: 2,
+            to_size: 1,
+            ..
+        }
+    ));
+    assert_eq!(
+        e.to_string(),
+        "cannot connect `mg.y` (2 elements) to `g.u` (1 element): sizes differ"
+    );
+    // one element fits
+    asm.connect(PortRef::element("mg", "y", 1), PortRef::new("g", "u"))
+        .unwrap();
+    let e = asm
+        .connect(PortRef::element("mg", "y", 2), PortRef::new("g", "u"))
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "index out of range in `mg.y[3]`: `mg.y` has 2 elements (indices 1 to 2)"
+    );
+
+    asm.add_block("len", Box::new(Probe::new("m", "m", Some(0.0))))
+        .unwrap();
+    asm.add_block("time", Box::new(Probe::new("s", "s", Some(0.0))))
+        .unwrap();
+    asm.add_block("volt", Box::new(Probe::new("V", "kg.m2/(s3.A)", Some(0.0))))
+        .unwrap();
+    let e = asm
+        .connect(PortRef::new("len", "y"), PortRef::new("time", "u"))
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "cannot connect `len.y` to `time.u`: units differ, length (m) vs time (s)"
+    );
+    // same dimension written differently, and unspecified units, are accepted
+    asm.connect(PortRef::new("volt", "y"), PortRef::new("volt", "u"))
+        .err()
+        .map(|e| panic!("{e}"));
+    asm.connect(PortRef::new("g", "y"), PortRef::new("len", "u"))
+        .unwrap();
+}
+
+#[test]
+fn names_ports_and_directions_are_checked_with_suggestions() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "lag", "Blocks.Continuous.FirstOrder", &[]);
+    lib(&mut asm, "gain", "Blocks.Math.Gain", &[]);
+    let e = asm
+        .connect(PortRef::new("lagg", "y"), PortRef::new("gain", "u"))
+        .unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "there is no block or top-level input/output named `lagg`; did you mean `lag`?"
+    );
+    let e = asm
+        .connect(PortRef::new("lag", "yy"), PortRef::new("gain", "u"))
+        .unwrap_err();
+    assert_eq!(e.to_string(), "`lag` has no port `yy`; did you mean `y`?");
+    let e = asm
+        .connect(PortRef::new("lag", "y"), PortRef::new("gain", "y"))
+        .unwrap_err();
+    assert!(matches!(e, AssemblyError::WrongDirection { .. }), "{e}");
+    // reversed orientation is accepted
+    asm.connect(PortRef::new("gain", "u"), PortRef::new("lag", "y"))
+        .unwrap();
+    let e = asm.add_input("lag", 1, "", "", 0.0).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "the name `lag` is already used by another block or top-level input/output"
+    );
+    let e = asm
+        .add_from_library("x", "Blocks.Continuous.FirstOrdr", BTreeMap::new())
+        .unwrap_err();
+    assert_eq!(
+        e[0].to_string(),
+        "unknown block type `Blocks.Continuous.FirstOrdr`; did you mean `Blocks.Continuous.FirstOrder`?"
+    );
+}
+
+#[test]
+fn every_error_is_reported_not_just_the_first() {
+    let mut asm = Assembly::new();
+    // three parameter problems in one declaration
+    let errs = asm
+        .add_from_library(
+            "lim",
+            "Blocks.Nonlinear.Limiter",
+            BTreeMap::from([
+                ("uMax".to_string(), ParamValue::Real(f64::NAN)),
+                ("umin".to_string(), ParamValue::Real(0.0)),
+                ("uMin".to_string(), ParamValue::Vector(vec![1.0, 2.0])),
+            ]),
+        )
+        .unwrap_err();
+    assert_eq!(errs.len(), 3, "{errs:#?}");
+    let text: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert!(text.contains(
+        &"parameter `umin` of block `lim`: unknown parameter; did you mean `uMin`?".to_string()
+    ));
+    assert!(text.contains(
+        &"parameter `uMax` of block `lim`: value NaN is not a finite number".to_string()
+    ));
+    assert!(text
+        .iter()
+        .any(|t| t.starts_with("parameter `uMin` of block `lim`: expected a real number")));
+    // range check, naming instance and parameter
+    let errs = asm
+        .add_from_library("lag", "Blocks.Continuous.FirstOrder", p(&[("T", -2.0)]))
+        .unwrap_err();
+    assert_eq!(
+        errs[0].to_string(),
+        "parameter `T` of block `lag`: value -2 s is out of range: must be positive"
+    );
+
+    // build: two unconnected inputs and an unconnected top-level output, all reported
+    let mut asm = Assembly::new();
+    lib(&mut asm, "add", "Blocks.Math.Add", &[]);
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[]);
+    asm.add_output("out", 1, "", "").unwrap();
+    connect(&mut asm, "add.y", "g.u");
+    let errs = asm.build().err().unwrap();
+    let text: Vec<String> = errs.iter().map(|e| e.to_string()).collect();
+    assert_eq!(
+        text,
+        vec![
+            "input `add.u1` is not connected and has no default value",
+            "input `add.u2` is not connected and has no default value",
+            "top-level output `out` is not connected",
+        ]
+    );
+}
+
+#[test]
+fn evaluation_follows_feedthrough_not_declaration_order() {
+    // declared in reverse: g3 reads g2 reads g1 reads the constant
+    let mut asm = Assembly::new();
+    lib(&mut asm, "g3", "Blocks.Math.Gain", &[("k", 5.0)]);
+    lib(&mut asm, "g2", "Blocks.Math.Gain", &[("k", 3.0)]);
+    lib(&mut asm, "g1", "Blocks.Math.Gain", &[("k", 2.0)]);
+    lib(&mut asm, "c", "Blocks.Sources.Constant", &[("k", 1.0)]);
+    connect(&mut asm, "g2.y", "g3.u");
+    connect(&mut asm, "g1.y", "g2.u");
+    connect(&mut asm, "c.y", "g1.u");
+    let mut sys = asm.build().unwrap();
+    let order = sys.evaluation_order();
+    let pos = |n: &str| order.iter().position(|x| x == n).unwrap();
+    assert!(pos("c") < pos("g1") && pos("g1") < pos("g2") && pos("g2") < pos("g3"));
+    assert!(sys.algebraic_loops().is_empty());
+    assert_eq!(sys.size(), 0);
+    assert_eq!(values(&mut sys, 0.0)["g3.y"], 30.0);
+}
+
+/// r → feedback(u1 = r, u2 = y) → gain k → y: y = k/(1+k)·r.
+fn unity_feedback(k: f64) -> Assembly {
+    let mut asm = Assembly::new();
+    asm.add_input("r", 1, "", "reference", 2.0).unwrap();
+    asm.add_output("y", 1, "", "output").unwrap();
+    lib(&mut asm, "fb", "Blocks.Math.Feedback", &[]);
+    lib(&mut asm, "gain", "Blocks.Math.Gain", &[("k", k)]);
+    connect(&mut asm, "r", "fb.u1");
+    connect(&mut asm, "fb.y", "gain.u");
+    connect(&mut asm, "gain.y", "fb.u2");
+    connect(&mut asm, "gain.y", "y");
+    asm
+}
+
+#[test]
+fn algebraic_loop_is_torn_and_solved() {
+    let k = 4.0;
+    let sys = unity_feedback(k).build().unwrap();
+    assert_eq!(
+        sys.algebraic_loops(),
+        &[vec!["fb".to_string(), "gain".to_string()]]
+    );
+    assert_eq!(sys.state_count(), 0);
+    assert_eq!(sys.tear_count(), 1);
+    assert_eq!(sys.size(), 1);
+    assert_eq!(sys.mass(), MassMatrix::Diagonal(vec![0.0]));
+    // the consistent guess already solves the loop
+    let y0 = sys.initial_values();
+    let torn = sys.unknown_names()[0].clone();
+    assert!(torn == "gain.y" || torn == "fb.y", "{torn}");
+    let expect = if torn == "gain.y" {
+        2.0 * k / (1.0 + k)
+    } else {
+        2.0 / (1.0 + k)
+    };
+    assert!((y0[0] - expect).abs() < 1e-12, "{y0:?}");
+
+    let mut sim = Simulation::new(sys, 0.0, tight()).unwrap();
+    assert!((sim.outputs()[0] - 2.0 * k / (1.0 + k)).abs() < 1e-10);
+    sim.advance_to(0.5).unwrap();
+    sim.set_input(0, -1.0);
+    assert!((sim.outputs()[0] + k / (1.0 + k)).abs() < 1e-10);
+    sim.advance_to(1.0).unwrap();
+    assert!((sim.outputs()[0] + k / (1.0 + k)).abs() < 1e-10);
+}
+
+#[test]
+fn algebraic_loop_with_dynamics_and_time_varying_reference() {
+    // r(t) = sin t; e = r − y; y = k·e + x, x' = e  (PI-like, loop through the gain)
+    let k = 3.0;
+    let mut asm = Assembly::new();
+    asm.add_from_library(
+        "r",
+        "Blocks.Sources.Sine",
+        BTreeMap::from([(
+            "f".to_string(),
+            ParamValue::Real(1.0 / (2.0 * std::f64::consts::PI)),
+        )]),
+    )
+    .unwrap();
+    lib(&mut asm, "fb", "Blocks.Math.Feedback", &[]);
+    lib(&mut asm, "gain", "Blocks.Math.Gain", &[("k", k)]);
+    lib(&mut asm, "int", "Blocks.Continuous.Integrator", &[]);
+    lib(&mut asm, "add", "Blocks.Math.Add", &[]);
+    connect(&mut asm, "r.y", "fb.u1");
+    connect(&mut asm, "fb.y", "gain.u");
+    connect(&mut asm, "fb.y", "int.u");
+    connect(&mut asm, "gain.y", "add.u1");
+    connect(&mut asm, "int.y", "add.u2");
+    connect(&mut asm, "add.y", "fb.u2");
+    let sys = asm.build().unwrap();
+    assert_eq!(sys.algebraic_loops().len(), 1);
+    assert_eq!(sys.algebraic_loops()[0], vec!["fb", "gain", "add"]);
+    let add_y = sys.variable_index("add.y").unwrap();
+    let mut sim = Simulation::new(sys, 0.0, tight()).unwrap();
+    let out = sim.run(3.0, 0.01, Some(&[add_y]), None).unwrap();
+    // y = (k s + 1)/((1+k) s + 1) r; with e = r − y: x' = e, y = k e + x
+    // => (1+k) e' ... solve: e = (r − x)/(1+k), x' = (r − x)/(1+k).
+    // x(t) for r = sin t, x(0) = 0, τ = 1+k: x = (sin t − τ cos t + τ e^{−t/τ})/(1+τ²)
+    let tau = 1.0 + k;
+    for (t, y) in out.time.iter().zip(out.column("add.y").unwrap()) {
+        let x = (t.sin() - tau * t.cos() + tau * (-t / tau).exp()) / (1.0 + tau * tau);
+        let e = (t.sin() - x) / tau;
+        let expect = k * e + x;
+        assert!((y - expect).abs() < 1e-6, "t = {t}: {y} vs {expect}");
+    }
+}
+
+#[test]
+fn sparsity_follows_the_structure() {
+    // two independent lags, and a third driven by the first through a gain
+    let mut asm = Assembly::new();
+    lib(&mut asm, "c", "Blocks.Sources.Constant", &[]);
+    lib(&mut asm, "a", "Blocks.Continuous.FirstOrder", &[]);
+    lib(&mut asm, "b", "Blocks.Continuous.FirstOrder", &[]);
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[]);
+    lib(&mut asm, "d", "Blocks.Continuous.FirstOrder", &[]);
+    connect(&mut asm, "c.y", "a.u");
+    connect(&mut asm, "c.y", "b.u");
+    connect(&mut asm, "a.y", "g.u");
+    connect(&mut asm, "g.y", "d.u");
+    let sys = asm.build().unwrap();
+    assert_eq!(sys.unknown_names(), vec!["a.x", "b.x", "d.x"]);
+    let mut e = sys.sparsity().unwrap().entries;
+    e.sort_unstable();
+    assert_eq!(e, vec![(0, 0), (1, 1), (2, 0), (2, 2)]);
+}
+
+#[test]
+fn first_order_lag_in_an_assembly_with_top_level_io_and_restarts() {
+    let mut asm = Assembly::new();
+    asm.add_input("u", 1, "", "drive", 1.0).unwrap();
+    asm.add_output("y", 1, "", "lag output").unwrap();
+    lib(
+        &mut asm,
+        "lag",
+        "Blocks.Continuous.FirstOrder",
+        &[("T", 0.2)],
+    );
+    connect(&mut asm, "u", "lag.u");
+    connect(&mut asm, "lag.y", "y");
+    let sys = asm.build().unwrap();
+    assert_eq!(sys.inputs()[0].name, "u");
+    assert_eq!(sys.outputs()[0].name, "y");
+    let mut sim = Simulation::new(sys, 0.0, tight()).unwrap();
+    sim.advance_to(0.3).unwrap();
+    assert_eq!(sim.t(), 0.3);
+    let y1 = 1.0 - (-0.3f64 / 0.2).exp();
+    assert!((sim.outputs()[0] - y1).abs() < 1e-8);
+    sim.set_input(0, -2.0);
+    sim.advance_to(0.7).unwrap();
+    let y2 = -2.0 + (y1 + 2.0) * (-0.4f64 / 0.2).exp();
+    assert!((sim.outputs()[0] - y2).abs() < 1e-8, "{}", sim.outputs()[0]);
+}
+
+#[test]
+fn snapshot_restore_continues_identically() {
+    let build = || {
+        let mut asm = Assembly::new();
+        asm.add_input("u", 1, "", "drive", 1.0).unwrap();
+        lib(
+            &mut asm,
+            "so",
+            "Blocks.Continuous.SecondOrder",
+            &[("w", 30.0), ("D", 0.2)],
+        );
+        lib(
+            &mut asm,
+            "lim",
+            "Blocks.Nonlinear.Limiter",
+            &[("uMax", 1.1), ("uMin", -1.0)],
+        );
+        asm.add_output("y", 1, "", "").unwrap();
+        connect(&mut asm, "u", "so.u");
+        connect(&mut asm, "so.y", "lim.u");
+        connect(&mut asm, "lim.y", "y");
+        asm.build().unwrap()
+    };
+    let mut sim = Simulation::new(build(), 0.0, Options::default()).unwrap();
+    sim.advance_to(0.05).unwrap();
+    let snap = sim.snapshot();
+    let json = serde_json::to_string(&snap).unwrap();
+    sim.set_input(0, 0.5);
+    sim.advance_to(0.3).unwrap();
+    let first = (sim.outputs(), sim.unknowns().to_vec(), sim.events().len());
+    assert!(first.2 >= 1, "the overshoot above 1.1 must cross the limit");
+
+    // bit-identical continuation from the in-memory snapshot
+    let mut other = Simulation::new(build(), 0.0, Options::default()).unwrap();
+    other.restore(&snap).unwrap();
+    assert_eq!(other.t(), 0.05);
+    other.set_input(0, 0.5);
+    other.advance_to(0.3).unwrap();
+    assert_eq!(other.outputs(), first.0);
+    assert_eq!(other.unknowns(), &first.1[..]);
+    assert_eq!(
+        other.events().len(),
+        first.2,
+        "the same events after the restore"
+    );
+
+    // through JSON
+    let back: spindle_components::SimulationSnapshot = serde_json::from_str(&json).unwrap();
+    assert_eq!(
+        back, snap,
+        "JSON round trip must be exact (serde_json float_roundtrip)"
+    );
+}
+
+#[test]
+fn tunable_parameter_changes_while_running() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "c", "Blocks.Sources.Constant", &[("k", 1.0)]);
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[("k", 2.0)]);
+    asm.add_output("y", 1, "", "").unwrap();
+    connect(&mut asm, "c.y", "g.u");
+    connect(&mut asm, "g.y", "y");
+    let sys = asm.build().unwrap();
+    let params = sys.parameters();
+    let k = params.iter().find(|p| p.path == "g.k").unwrap();
+    assert_eq!(k.value, ParamValue::Real(2.0));
+    assert!(k.tunable);
+    let mut sim = Simulation::new(sys, 0.0, Options::default()).unwrap();
+    sim.advance_to(0.1).unwrap();
+    sim.set_parameter("g.k", ParamValue::Real(-4.0)).unwrap();
+    assert_eq!(sim.outputs(), vec![-4.0]);
+    let e = sim
+        .set_parameter("g.kk", ParamValue::Real(1.0))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("did you mean `k`"), "{e}");
+    let e = sim
+        .set_parameter("g.k", ParamValue::Real(f64::INFINITY))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("not a finite number"), "{e}");
+}
+
+#[test]
+fn structural_change_rebuilds_when_not_running() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "c", "Blocks.Sources.Constant", &[("k", 1.0)]);
+    asm.add_from_library(
+        "tf",
+        "Blocks.Continuous.TransferFunction",
+        BTreeMap::from([("a".to_string(), ParamValue::Vector(vec![1.0, 1.0]))]),
+    )
+    .unwrap();
+    connect(&mut asm, "c.y", "tf.u");
+    let mut sys = asm.build().unwrap();
+    assert_eq!(sys.state_count(), 1);
+    let e = sys
+        .set_parameter("tf.a", ParamValue::Vector(vec![1.0, 2.0, 1.0]), true)
+        .unwrap_err();
+    assert!(e.to_string().contains("structure"), "{e}");
+    sys.set_parameter("tf.a", ParamValue::Vector(vec![1.0, 2.0, 1.0]), false)
+        .unwrap();
+    assert_eq!(sys.state_count(), 2);
+    assert_eq!(sys.unknown_names(), vec!["tf.x[1]", "tf.x[2]"]);
+}
