@@ -1,0 +1,146 @@
+//! End-to-end: the shipped models through `spindle simulate`, compared with their
+//! analytic solutions.
+
+mod cli_common;
+use cli_common::*;
+
+/// Simulates a shipped model and returns (header, rows).
+fn simulate(model: &str, extra: &[&str], dir: &std::path::Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let out = dir.join("result.csv");
+    let mut args = vec!["simulate", model, "--out", out.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = spindle(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("steps"),
+        "solver statistics on stderr: {}",
+        stderr(&o)
+    );
+    read_csv(&out)
+}
+
+// The models are run at Tolerance = 1e-8 (their experiment annotation); the global
+// error of a BDF integration stays within a few hundred times rtol of the solution's
+// scale, hence the 1e-5 bounds below.
+
+#[test]
+fn first_order_step_response_matches_analytic() {
+    let dir = scratch("first-order");
+    let (h, rows) = simulate("models/first_order.mo", &[], &dir);
+    assert_eq!(h[0], "time");
+    let t = column(&h, &rows, "time");
+    let y = column(&h, &rows, "y");
+    // The grid 0, 5 ms, …, 1.5 s (an event adds rows at its located time: the values
+    // just before and just after it).
+    let mut grid = t.clone();
+    grid.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    assert_eq!(grid.len(), 301, "0..1.5 s every 5 ms");
+    for (i, t) in grid.iter().enumerate() {
+        assert!((t - i as f64 * 0.005).abs() < 1e-9, "{t}");
+    }
+    let (k, tau, t0) = (2.0, 0.2, 0.1);
+    for (t, y) in t.iter().zip(&y) {
+        let exact = if *t < t0 {
+            0.0
+        } else {
+            k * (1.0 - (-(t - t0) / tau).exp())
+        };
+        assert!((y - exact).abs() < 1e-5, "t = {t}: {y} vs {exact}");
+    }
+}
+
+#[test]
+fn mass_spring_damper_matches_analytic() {
+    let dir = scratch("msd");
+    let (h, rows) = simulate("models/mass_spring_damper.mo", &["--vars", "x,v"], &dir);
+    assert_eq!(h, ["time", "x", "v"]);
+    let (m, k, c, f) = (1.0f64, 4.0f64, 0.8f64, 2.0f64);
+    let wn = (k / m).sqrt();
+    let z = c / (2.0 * (k * m).sqrt());
+    let wd = wn * (1.0 - z * z).sqrt();
+    for r in &rows {
+        let t = r[0];
+        let e = (-z * wn * t).exp();
+        let x = f / k * (1.0 - e * ((wd * t).cos() + z / (1.0 - z * z).sqrt() * (wd * t).sin()));
+        let v = f / k * e * (wn / (1.0 - z * z).sqrt()) * (wd * t).sin();
+        assert!((r[1] - x).abs() < 1e-5, "x at t = {t}: {} vs {x}", r[1]);
+        assert!((r[2] - v).abs() < 1e-5, "v at t = {t}: {} vs {v}", r[2]);
+    }
+    assert!((rows.last().unwrap()[0] - 10.0).abs() < 1e-12);
+}
+
+#[test]
+fn algebraic_loop_is_solved() {
+    let dir = scratch("loop");
+    let (h, rows) = simulate("models/algebraic_loop.mo", &[], &dir);
+    let t = column(&h, &rows, "time");
+    let y = column(&h, &rows, "y");
+    let e = column(&h, &rows, "error.y");
+    let (gain, tau) = (4.0, 0.25);
+    for i in 0..t.len() {
+        let exact = gain / (1.0 + gain) * (1.0 - (-t[i] / tau).exp());
+        assert!(
+            (y[i] - exact).abs() < 1e-5,
+            "t = {}: {} vs {exact}",
+            t[i],
+            y[i]
+        );
+        // The loop equation itself: y = K*(r - y).
+        assert!((y[i] - gain * e[i]).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn overrides_and_time_options() {
+    let dir = scratch("override");
+    // -p on a model parameter with units, and on a block parameter by dotted name.
+    let (h, rows) = simulate(
+        "models/first_order.mo",
+        &[
+            "-p",
+            "T=50*ms",
+            "-p",
+            "step.height=3",
+            "--stop",
+            "0.5",
+            "--interval",
+            "0.01",
+            "--vars",
+            "y",
+        ],
+        &dir,
+    );
+    assert_eq!(h, ["time", "y"]);
+    let mut grid: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    grid.dedup_by(|a, b| (*a - *b).abs() < 1e-9);
+    assert_eq!(grid.len(), 51);
+    for r in &rows {
+        let t = r[0];
+        let exact = if t < 0.1 {
+            0.0
+        } else {
+            2.0 * 3.0 * (1.0 - (-(t - 0.1) / 0.05).exp())
+        };
+        assert!((r[1] - exact).abs() < 1e-4, "t = {t}: {} vs {exact}", r[1]);
+    }
+}
+
+#[test]
+fn readme_command_writes_csv_and_svg() {
+    let dir = scratch("readme");
+    let csv = dir.join("result.csv");
+    let svg = dir.join("result.svg");
+    let o = spindle(&[
+        "simulate",
+        "models/first_order.mo",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.starts_with("<svg") && s.contains("time (s)") && s.contains("lag.y"));
+    let (h, _) = read_csv(&csv);
+    assert!(h.contains(&"lag.y".to_string()));
+}
