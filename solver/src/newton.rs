@@ -2,8 +2,8 @@
 //! `G = cj·M − J` with its LU.
 //!
 //! The corrector solves `M·y′ − f(t, y) = 0` with `y = y_pred + e`, `y′ = y′_pred + cj·e`.
-//! `J` is re-evaluated only when Newton fails with a stale `J` or it is older than
-//! [`MSBJ`] steps; `G` is refactorised from the stored `J` when `cj` has drifted out of
+//! `J` is re-evaluated when Newton fails with a stale `J` or it is older than
+//! [`MSBJ_ANALYTIC`] / [`MSBJ_FD`] steps; `G` is refactorised from the stored `J` when `cj` has drifted out of
 //! (0.6, 1.67)× the value it was built with or [`MSBP`] steps have passed. Between
 //! refactorisations the step is rescaled by `2/(1 + cj/cj_lu)` (the IDA correction for a
 //! stale `cj`). Convergence test as in IDA: rate `ρ` from successive corrections,
@@ -17,8 +17,12 @@ use crate::system::DaeSystem;
 const MAXCOR: usize = 4;
 const EPS_NEWT: f64 = 0.33;
 const RATEMAX: f64 = 0.9;
-/// Steps after which J is re-evaluated at the next refactorisation.
-pub(crate) const MSBJ: usize = 50;
+/// Steps after which J is re-evaluated at the next refactorisation: an analytic J is
+/// re-evaluated at every rebuild of G, as IDA does (it is cheap next to the LU, and with
+/// it the step sequence reproduces IDA's on the test set); a finite-difference J costs
+/// one `f` per colour and is reused for up to 20 steps (as long as Newton converges).
+pub(crate) const MSBJ_ANALYTIC: usize = 0;
+pub(crate) const MSBJ_FD: usize = 20;
 /// Steps after which G is refactorised even if cj has not drifted.
 pub(crate) const MSBP: usize = 20;
 
@@ -154,7 +158,16 @@ pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Fail
             || s.stats.steps >= s.ls.steps_at_lu + MSBP;
         let mut jac_fresh = false;
         if setup {
-            if force_jac || !s.ls.jac_valid || s.stats.steps >= s.ls.steps_at_jac + MSBJ {
+            if force_jac
+                || !s.ls.jac_valid
+                || s.stats.steps
+                    >= s.ls.steps_at_jac
+                        + if s.ls.analytic == Some(true) {
+                            MSBJ_ANALYTIC
+                        } else {
+                            MSBJ_FD
+                        }
+            {
                 eval_jacobian(s, t_new, true)?;
                 jac_fresh = true;
             }

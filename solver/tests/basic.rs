@@ -110,7 +110,11 @@ fn semi_explicit_dae_known_solution() {
     let mut s = Bdf::new(SemiExplicit, 0.0, &[1.0, 0.7], opts(1e-8, 1e-10)).unwrap();
     assert!(s.y()[1].abs() < 1e-12, "y2(0) = {}", s.y()[1]);
     assert!((s.yp()[0] - (-1.0)).abs() < 1e-10);
-    assert!((s.yp()[1] - 1.0).abs() < 1e-5, "y2'(0) = {}", s.yp()[1]);
+    assert_eq!(
+        s.yp()[1],
+        0.0,
+        "y′ of an algebraic variable starts at 0 (as IDACalcIC)"
+    );
     for k in 1..=10 {
         let t = k as f64;
         s.advance_to(t).unwrap();
