@@ -15,6 +15,9 @@ pub struct Entry {
     pub data: Vec<u8>,
     /// Unix permission bits (0o755 for shared libraries, 0o644 otherwise).
     pub mode: u32,
+    /// Deflate the data (`false`: store it as is, which is what makes packing a large
+    /// shared library take milliseconds instead of seconds).
+    pub compress: bool,
 }
 
 impl Entry {
@@ -23,11 +26,14 @@ impl Entry {
             path: path.into(),
             data: data.into(),
             mode: 0o644,
+            compress: true,
         }
     }
+    /// A shared library: executable bits, stored uncompressed.
     pub fn executable(path: &str, data: impl Into<Vec<u8>>) -> Self {
         Self {
             mode: 0o755,
+            compress: false,
             ..Self::file(path, data)
         }
     }
@@ -56,8 +62,13 @@ pub fn pack_to<W: Write + io::Seek>(out: W, entries: &[Entry]) -> io::Result<W> 
     let mut zw = ZipWriter::new(out);
     for e in entries {
         check_entry_path(&e.path).map_err(io::Error::other)?;
+        let method = if e.compress {
+            CompressionMethod::Deflated
+        } else {
+            CompressionMethod::Stored
+        };
         let opts = SimpleFileOptions::default()
-            .compression_method(CompressionMethod::Deflated)
+            .compression_method(method)
             .unix_permissions(e.mode);
         zw.start_file(e.path.as_str(), opts).map_err(zip_err)?;
         zw.write_all(&e.data)?;
@@ -93,10 +104,12 @@ pub fn read_all(path: &Path) -> io::Result<Vec<Entry>> {
         let mode = f.unix_mode().unwrap_or(0o644) & 0o777;
         let mut data = Vec::with_capacity(f.size() as usize);
         f.read_to_end(&mut data)?;
+        let compress = f.compression() != CompressionMethod::Stored;
         out.push(Entry {
             path: name,
             data,
             mode,
+            compress,
         });
     }
     Ok(out)

@@ -1,13 +1,340 @@
-//! `spindle export` (being written).
+//! `spindle export`: packs a model (or one library block) as an FMI 2.0 Co-Simulation
+//! FMU. Nothing is compiled: the binary is the generic runtime (this crate's cdylib),
+//! which rebuilds the model from `resources/` at `fmi2Instantiate`.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use spindle_fmi::archive::{self, Entry};
 
 use super::CliError;
+use crate::fmu::backend::{model_view, Oscillator};
+use crate::fmu::layout::{self, Interface, ModelView};
+use crate::fmu::manifest::{Manifest, ManifestOverride, FORMAT, MANIFEST};
+use crate::fmu::runtime::model_guid;
+use crate::model::{self, Override};
+
+/// Environment variable naming the runtime library to pack (overrides the search).
+pub const RUNTIME_ENV: &str = "SPINDLE_FMU_RUNTIME";
 
 #[derive(clap::Args, Debug)]
+#[command(
+    about = "Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU",
+    after_help = "The FMU's binary is Spindle's generic runtime library, copied, not compiled: \
+$SPINDLE_FMU_RUNTIME if set, else libspindle.so next to this executable, else \
+deps/libspindle.so next to it (where `cargo build`, `cargo run` and `cargo test` put it).\n\n\
+Examples:\n  spindle export models/amb_rig.mo -o amb_rig.fmu\n  \
+spindle export models/mass_spring_damper.mo -o msd.fmu -p mass.m=2 --interface inputs,outputs\n  \
+spindle export --block Sensors.EddyCurrent -o sensor.fmu"
+)]
 pub struct ExportArgs {
-    /// Model file (.mo).
-    pub file: std::path::PathBuf,
+    /// Model file (.mo); not with --block.
+    #[arg(required_unless_present_any = ["block", "builtin_test_model"], conflicts_with = "block")]
+    pub file: Option<PathBuf>,
+    /// The FMU to write (`NAME.fmu`; NAME, made a C identifier, is the modelIdentifier).
+    #[arg(short = 'o', long = "out", value_name = "NAME.fmu")]
+    pub out: PathBuf,
+    /// Override a parameter before export, e.g. `-p rotor.m=20*lb`. Repeatable.
+    #[arg(short = 'p', long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Variable groups the FMU exposes, comma-separated, from inputs, outputs,
+    /// parameters, states (default: all four).
+    #[arg(long, value_name = "GROUPS", value_delimiter = ',')]
+    pub interface: Vec<String>,
+    /// Export one library block with default parameters (its ports become the FMU's
+    /// inputs and outputs), e.g. `Sensors.EddyCurrent`.
+    #[arg(long, value_name = "CLASS")]
+    pub block: Option<String>,
+    /// (Testing) export the runtime's built-in oscillator instead of a model.
+    #[arg(long, hide = true)]
+    pub builtin_test_model: bool,
 }
 
-pub fn run(_a: ExportArgs) -> Result<(), CliError> {
-    Err(CliError::Model("export: not implemented yet".into()))
+/// The runtime library to pack: `$SPINDLE_FMU_RUNTIME`, else `libspindle.so` next to
+/// the executable, else in `deps/` next to it.
+pub fn find_runtime() -> Result<PathBuf, String> {
+    let lib = format!("libspindle.{}", spindle_fmi::LIB_EXTENSION);
+    if let Some(p) = std::env::var_os(RUNTIME_ENV) {
+        let p = PathBuf::from(p);
+        return if p.is_file() {
+            Ok(p)
+        } else {
+            Err(format!("{RUNTIME_ENV}={} is not a file", p.display()))
+        };
+    }
+    let exe = std::env::current_exe()
+        .map_err(|e| format!("cannot locate the spindle executable: {e}"))?;
+    let dir = exe.parent().unwrap_or(Path::new("."));
+    let candidates = [dir.join(&lib), dir.join("deps").join(&lib)];
+    candidates.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
+        format!(
+            "cannot find the FMU runtime library: looked for {} and {}; build it with `cargo build --release` or set {RUNTIME_ENV}",
+            candidates[0].display(),
+            candidates[1].display()
+        )
+    })
+}
+
+/// `NAME` of `NAME.fmu` as a C identifier.
+pub fn model_identifier(out: &Path) -> String {
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().to_string())
+        .unwrap_or_default();
+    let mut id: String = stem
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if id.is_empty() || id.starts_with(|c: char| c.is_ascii_digit()) {
+        id.insert(0, '_');
+    }
+    id
+}
+
+/// The model text of a one-block wrapper: every port of `class` becomes a top-level
+/// input or output of the same name, wired straight through.
+pub fn block_wrapper(class: &str) -> Result<(String, String), String> {
+    let ty = spindle_components::library::find(class).ok_or_else(|| {
+        let names: Vec<&str> = spindle_components::library::all().map(|t| t.name).collect();
+        match crate::lang::suggest::did_you_mean(class, names.iter().copied()) {
+            Some(s) => {
+                format!("--block: no library block `{class}` ({s}); `spindle blocks` lists them")
+            }
+            None => format!("--block: no library block `{class}`; `spindle blocks` lists them"),
+        }
+    })?;
+    let params = (ty.params)();
+    let mut values = std::collections::BTreeMap::new();
+    for p in &params {
+        match &p.default {
+            Some(v) => {
+                values.insert(p.name.to_string(), v.clone());
+            }
+            None => {
+                return Err(format!(
+                    "--block {class}: parameter `{}` has no default value; export a model that sets it instead",
+                    p.name
+                ))
+            }
+        }
+    }
+    let block = (ty.build)(&spindle_components::Params { values })
+        .map_err(|e| format!("--block {class}: {e}"))?;
+    let short = class.rsplit('.').next().unwrap_or(class);
+    let model_name: String = short
+        .chars()
+        .filter(|c| c.is_ascii_alphanumeric() || *c == '_')
+        .collect();
+    let mut inst: String = {
+        let mut c = model_name.chars();
+        match c.next() {
+            Some(f) => f.to_ascii_lowercase().to_string() + c.as_str(),
+            None => "block".into(),
+        }
+    };
+    let port_names: Vec<&str> = block
+        .inputs()
+        .iter()
+        .chain(block.outputs())
+        .map(|p| p.name.as_str())
+        .collect();
+    while port_names.contains(&inst.as_str()) {
+        inst.push('_');
+    }
+    let esc = |s: &str| s.replace('\\', "\\\\").replace('"', "\\\"");
+    let dims = |n: usize| {
+        if n == 1 {
+            String::new()
+        } else {
+            format!("[{n}]")
+        }
+    };
+    let mut t = String::new();
+    t.push_str(&format!(
+        "model {model_name} \"{} (library block {class} with default parameters)\"\n",
+        esc(ty.description)
+    ));
+    for p in block.inputs() {
+        let start = p.default.unwrap_or(0.0);
+        t.push_str(&format!(
+            "  input Real {}{}(unit = \"{}\", start = {start:?}) \"{}\";\n",
+            p.name,
+            dims(p.size),
+            esc(&p.unit),
+            esc(&p.description)
+        ));
+    }
+    for p in block.outputs() {
+        t.push_str(&format!(
+            "  output Real {}{}(unit = \"{}\") \"{}\";\n",
+            p.name,
+            dims(p.size),
+            esc(&p.unit),
+            esc(&p.description)
+        ));
+    }
+    t.push_str(&format!(
+        "  {class} {inst} \"the exported block\";\nequation\n"
+    ));
+    for p in block.inputs() {
+        t.push_str(&format!("  connect({}, {inst}.{});\n", p.name, p.name));
+    }
+    for p in block.outputs() {
+        t.push_str(&format!("  connect({inst}.{}, {});\n", p.name, p.name));
+    }
+    t.push_str("  annotation(experiment(StartTime = 0, StopTime = 1, Interval = 0.001, Tolerance = 1e-6));\n");
+    t.push_str(&format!("end {model_name};\n"));
+    Ok((format!("{model_name}.mo"), t))
+}
+
+/// Where a source file goes under `resources/`: its path relative to the main file's
+/// directory (or its file name when it is elsewhere).
+fn resource_name(main_dir: &Path, path: &Path) -> String {
+    let rel = path
+        .strip_prefix(main_dir)
+        .ok()
+        .filter(|r| {
+            r.components()
+                .all(|c| matches!(c, std::path::Component::Normal(_)))
+        })
+        .map(Path::to_path_buf)
+        .unwrap_or_else(|| PathBuf::from(path.file_name().unwrap_or(path.as_os_str())));
+    let s: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().to_string())
+        .collect();
+    format!("model/{}", s.join("/"))
+}
+
+pub fn run(a: ExportArgs) -> Result<(), CliError> {
+    let t_start = Instant::now();
+    let overrides = a
+        .params
+        .iter()
+        .map(|s| Override::parse(s).map_err(|e| CliError::Usage(format!("-p: {e}"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    let iface = Interface::parse(&a.interface).map_err(CliError::Usage)?;
+    if a.out.extension().and_then(|e| e.to_str()) != Some("fmu") {
+        return Err(CliError::Usage(format!(
+            "-o {}: the output file must end in .fmu",
+            a.out.display()
+        )));
+    }
+    let id = model_identifier(&a.out);
+    let runtime = find_runtime().map_err(CliError::Model)?;
+
+    // (view, main resource name, resource files, builtin)
+    let (view, main, files, builtin): (ModelView, String, Vec<(String, String)>, Option<String>) =
+        if a.builtin_test_model {
+            let view = crate::fmu::backend::Backend::view(&Oscillator::new()).clone();
+            (view, String::new(), vec![], Some("Oscillator".into()))
+        } else {
+            let (main_dir, m) = if let Some(class) = &a.block {
+                let (file_name, text) = block_wrapper(class).map_err(CliError::Usage)?;
+                let m = model::load_str(&file_name, &text, None, &overrides)
+                    .map_err(|d| CliError::Model(format!("internal error: the wrapper of {class} does not load:\n{d}\n--- wrapper ---\n{text}")))?;
+                (PathBuf::new(), m)
+            } else {
+                let file = a.file.clone().expect("clap requires FILE without --block");
+                if !file.exists() {
+                    return Err(CliError::Usage(format!("{}: no such file", file.display())));
+                }
+                let m = model::load_file(&file, &overrides)?;
+                let dir = file.parent().map(Path::to_path_buf).unwrap_or_default();
+                (dir, m)
+            };
+            let mut files = Vec::new();
+            for (k, s) in m.sources.iter().enumerate() {
+                let name = if a.block.is_some() && k == 0 {
+                    format!("model/{}", s.path.display())
+                } else {
+                    resource_name(&main_dir, &s.path)
+                };
+                if files.iter().any(|(n, _): &(String, String)| *n == name) {
+                    continue;
+                }
+                files.push((name, s.text.clone()));
+            }
+            let main = files.first().map(|f| f.0.clone()).ok_or_else(|| {
+                CliError::Model("internal error: the loaded model lists no source file".into())
+            })?;
+            (model_view(&m), main, files, None)
+        };
+
+    let guid = match &builtin {
+        Some(b) => model_guid(&[&format!("builtin:{b}")], &overrides, &iface),
+        None => {
+            let texts: Vec<&str> = files.iter().map(|f| f.1.as_str()).collect();
+            model_guid(&texts, &overrides, &iface)
+        }
+    };
+    let vars = layout::variables(&view, &iface).map_err(CliError::Usage)?;
+    let md = layout::model_description(&view, &vars, &guid, &id);
+    let problems = md.check();
+    if !problems.is_empty() {
+        return Err(CliError::Model(format!(
+            "internal error: the model description breaks FMI 2.0 rules:\n  {}",
+            problems.join("\n  ")
+        )));
+    }
+    let manifest = Manifest {
+        format: FORMAT,
+        main,
+        overrides: overrides
+            .iter()
+            .map(|o| ManifestOverride {
+                name: o.name.clone(),
+                expr: o.expr.clone(),
+            })
+            .collect(),
+        interface: iface.to_items(),
+        guid: guid.clone(),
+        model_identifier: id.clone(),
+        builtin,
+    };
+    let so = std::fs::read(&runtime).map_err(|e| {
+        CliError::Model(format!(
+            "cannot read the runtime {}: {e}",
+            runtime.display()
+        ))
+    })?;
+    let mut entries = vec![
+        Entry::file("modelDescription.xml", md.to_xml()),
+        Entry::executable(
+            &format!(
+                "binaries/{}/{id}.{}",
+                spindle_fmi::PLATFORM,
+                spindle_fmi::LIB_EXTENSION
+            ),
+            so,
+        ),
+        Entry::file(&format!("resources/{MANIFEST}"), manifest.to_json()),
+        Entry::file(
+            "documentation/index.html",
+            layout::documentation_html(&view, &vars, &guid),
+        ),
+    ];
+    for (name, text) in files {
+        entries.push(Entry::file(&format!("resources/{name}"), text));
+    }
+    archive::pack(&a.out, &entries)
+        .map_err(|e| CliError::Model(format!("cannot write {}: {e}", a.out.display())))?;
+    let n = |c| vars.iter().filter(|v| v.causality == c).count();
+    use spindle_fmi::description::Causality as C;
+    eprintln!(
+        "wrote {} ({} inputs, {} outputs, {} parameters, {} states; GUID {guid}) in {:.2} s",
+        a.out.display(),
+        n(C::Input),
+        n(C::Output),
+        n(C::Parameter),
+        n(C::Local),
+        t_start.elapsed().as_secs_f64()
+    );
+    Ok(())
 }

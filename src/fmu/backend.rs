@@ -385,11 +385,30 @@ impl Backend for SpindleBackend {
     }
 
     fn save(&self) -> Result<Vec<u8>, String> {
-        Err("saving the state of a Spindle simulation is not available in this build".into())
+        match &self.phase {
+            Phase::Running(sim) => super::bytes::to_bytes(&sim.snapshot())
+                .map_err(|e| format!("cannot encode the state: {e}")),
+            _ => Err("the model is not initialised".into()),
+        }
     }
 
-    fn load(&mut self, _bytes: &[u8]) -> Result<(), String> {
-        Err("restoring the state of a Spindle simulation is not available in this build".into())
+    fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
+        let snap: spindle_components::simulation::SimulationSnapshot =
+            super::bytes::from_bytes(bytes)
+                .map_err(|e| format!("the state cannot be decoded: {e}"))?;
+        let Phase::Running(sim) = &mut self.phase else {
+            return Err("the model is not initialised".into());
+        };
+        sim.restore(&snap).map_err(|e| e.to_string())?;
+        // Parameter and input values travel with the snapshot: refresh the view.
+        for (k, v) in snap.inputs.iter().enumerate() {
+            if let Some(x) = self.view.inputs.get_mut(k) {
+                x.1 = *v;
+            }
+        }
+        self.view.params = sim.system().parameters();
+        self.invalidate();
+        Ok(())
     }
 
     fn stats(&self) -> String {
@@ -644,10 +663,10 @@ impl Backend for Oscillator {
         self.t
     }
     fn save(&self) -> Result<Vec<u8>, String> {
-        serde_json::to_vec(self).map_err(|e| e.to_string())
+        super::bytes::to_bytes(self).map_err(|e| e.to_string())
     }
     fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let mut o: Oscillator = serde_json::from_slice(bytes).map_err(|e| e.to_string())?;
+        let mut o: Oscillator = super::bytes::from_bytes(bytes).map_err(|e| e.to_string())?;
         o.refresh_view();
         *self = o;
         Ok(())

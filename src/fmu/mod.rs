@@ -12,6 +12,7 @@
 //! - `ffi`: the 34 `extern "C"` entry points.
 
 pub mod backend;
+pub mod bytes;
 pub mod ffi;
 pub mod instance;
 pub mod layout;
