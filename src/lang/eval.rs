@@ -889,6 +889,8 @@ mod tests {
         assert_eq!(num("[1, 2; 3, 4][2, 1]").0, 3.0);
         assert_eq!(num("{1, 2} * {3, 4}").0, 11.0);
         assert_eq!(num("1*m + 2").0, 3.0);
+        assert_eq!(num("2*in"), num("2*inch"));
+        assert!((num("if 1 > 2 then 1 elseif 2 > 1 then 2 else 3").0 - 2.0).abs() < 1e-15);
     }
 
     #[test]

@@ -844,7 +844,8 @@ impl Parser<'_> {
                     span: start,
                 }
             }
-            Tok::Ident(s) if !is_keyword(&s) => {
+            // `in` is also the unit constant inch.
+            Tok::Ident(s) if !is_keyword(&s) || s == "in" => {
                 self.bump();
                 let mut name = s;
                 let mut end = start;
