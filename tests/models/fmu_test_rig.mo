@@ -1,0 +1,39 @@
+// Test model for the FMU round trips (tests/fmu_*.rs): a mass-spring-damper driven by a
+// saturated force command plus a bias force, with a second-order sensor filter.
+// Inputs, outputs, continuous states, tunable and fixed parameters, and a limiter
+// whose corners are zero-crossing events when the command passes ±fMax.
+model FmuTestRig "driven, saturated mass-spring-damper with a filtered position signal"
+  parameter Real m = 2 "mass (kg)";
+  parameter Real k = 8 "spring stiffness (N/m)";
+  parameter Real c = 0.6 "damping coefficient (N.s/m)";
+  parameter Real fMax = 1.2 "force command limit (N)";
+  input Real command(start = 1.5) "force command (N), saturated at ±fMax";
+  input Real bias(start = 0.25) "bias force (N), added after the limiter";
+  output Real x "position (m)";
+  output Real v "velocity (m/s)";
+  output Real xf "filtered position (m)";
+  Blocks.Nonlinear.Limiter limit(uMax = fMax, uMin = -fMax) "force limit";
+  Blocks.Math.Add total "limited command plus bias";
+  Blocks.Math.Feedback net "applied force minus spring and damper forces";
+  Blocks.Math.Add springDamper(k1 = k, k2 = c) "k*x + c*v";
+  Blocks.Math.Gain invMass(k = 1/m) "acceleration = net force / m";
+  Blocks.Continuous.Integrator velocity "v = integral of a";
+  Blocks.Continuous.Integrator position(y_start = 0.1) "x = integral of v";
+  Blocks.Continuous.SecondOrder filter(w = 20, D = 0.7) "position filter";
+equation
+  connect(command, limit.u);
+  connect(limit.y, total.u1);
+  connect(bias, total.u2);
+  connect(total.y, net.u1);
+  connect(springDamper.y, net.u2);
+  connect(net.y, invMass.u);
+  connect(invMass.y, velocity.u);
+  connect(velocity.y, position.u);
+  connect(position.y, springDamper.u1);
+  connect(velocity.y, springDamper.u2);
+  connect(position.y, filter.u);
+  connect(position.y, x);
+  connect(velocity.y, v);
+  connect(filter.y, xf);
+  annotation(experiment(StartTime = 0, StopTime = 4, Interval = 0.01, Tolerance = 1e-8));
+end FmuTestRig;
