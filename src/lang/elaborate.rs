@@ -1662,7 +1662,9 @@ impl Elaborator<'_> {
             src.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
             dst.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
         ) {
-            if let (Ok(x), Ok(y)) = (Dimension::parse(&su), Dimension::parse(&du)) {
+            // `""` (components::units::ANY) is an unspecified unit: connects to anything.
+            let any = su.trim().is_empty() || du.trim().is_empty();
+            if let (false, Ok(x), Ok(y)) = (any, Dimension::parse(&su), Dimension::parse(&du)) {
                 if x != y {
                     self.err(
                         span,
