@@ -737,13 +737,54 @@ struct Plan {
     loops: Vec<Vec<String>>,
     sparsity: SparsityPattern,
     x_start: Vec<f64>,
-    /// Per block: whether it provides an analytic Jacobian (probed at build).
+    /// Whether every block provides an analytic Jacobian (probed at build).
     all_analytic: bool,
+    /// Unknowns each signal slot depends on: `dep_cols[dep_off[s]..dep_off[s + 1]]`,
+    /// sorted (the structure behind the sparsity pattern and the analytic Jacobian).
+    dep_off: Vec<usize>,
+    dep_cols: Vec<usize>,
 }
 
 struct Scratch {
     sig: Vec<f64>,
     u: Vec<f64>,
+    /// ∂slot/∂unknown values aligned with `Plan::dep_cols`.
+    dval: Vec<f64>,
+    /// One per block instance.
+    coll: Vec<Collector>,
+}
+
+/// Collects one block's Jacobian entries.
+#[derive(Default)]
+struct Collector {
+    dy_du: Vec<(usize, usize, f64)>,
+    dy_dx: Vec<(usize, usize, f64)>,
+    dx_du: Vec<(usize, usize, f64)>,
+    dx_dx: Vec<(usize, usize, f64)>,
+}
+
+impl Collector {
+    fn clear(&mut self) {
+        self.dy_du.clear();
+        self.dy_dx.clear();
+        self.dx_du.clear();
+        self.dx_dx.clear();
+    }
+}
+
+impl BlockJacobian for Collector {
+    fn dy_du(&mut self, out: usize, inp: usize, v: f64) {
+        self.dy_du.push((out, inp, v));
+    }
+    fn dy_dx(&mut self, out: usize, state: usize, v: f64) {
+        self.dy_dx.push((out, state, v));
+    }
+    fn dx_du(&mut self, der: usize, inp: usize, v: f64) {
+        self.dx_du.push((der, inp, v));
+    }
+    fn dx_dx(&mut self, der: usize, state: usize, v: f64) {
+        self.dx_dx.push((der, state, v));
+    }
 }
 
 fn feedthrough_pairs(ft: &Feedthrough, ny: usize, nu: usize) -> Vec<(usize, usize)> {
@@ -1086,6 +1127,13 @@ impl Plan {
             n: n_states + n_tears,
             entries,
         };
+        let mut dep_off = Vec::with_capacity(sig_len + 1);
+        let mut dep_cols = Vec::new();
+        for d in &dep {
+            dep_off.push(dep_cols.len());
+            dep_cols.extend(d.iter().copied());
+        }
+        dep_off.push(dep_cols.len());
 
         let mut plan = Plan {
             n_states,
@@ -1108,6 +1156,8 @@ impl Plan {
             sparsity,
             x_start,
             all_analytic: false,
+            dep_off,
+            dep_cols,
         };
         plan.all_analytic = plan.probe_analytic(asm);
         Ok(plan)
@@ -1125,6 +1175,10 @@ impl Plan {
         Scratch {
             sig,
             u: vec![0.0; self.u_from.len()],
+            dval: vec![0.0; self.dep_cols.len()],
+            coll: (0..self.blocks.len())
+                .map(|_| Collector::default())
+                .collect(),
         }
     }
 
@@ -1165,6 +1219,98 @@ impl Plan {
         for (u, &from) in s.u.iter_mut().zip(&self.u_from) {
             *u = s.sig[from];
         }
+    }
+
+    /// Adds `v` to ∂slot/∂(unknown `col`); entries outside the declared structure (a
+    /// block reporting a dependence it did not declare as feedthrough) are dropped.
+    fn add_dep(&self, dval: &mut [f64], slot: usize, col: usize, v: f64) {
+        let (a, b) = (self.dep_off[slot], self.dep_off[slot + 1]);
+        if let Ok(k) = self.dep_cols[a..b].binary_search(&col) {
+            dval[a + k] += v;
+        }
+    }
+
+    /// Analytic `∂f/∂y` by the chain rule through the evaluation order; `false` when some
+    /// block has no analytic Jacobian.
+    fn jacobian(
+        &self,
+        inst: &[Instance],
+        inputs: &[f64],
+        t: f64,
+        y: &[f64],
+        s: &mut Scratch,
+        jac: &mut dyn JacobianSink,
+    ) -> bool {
+        if !self.all_analytic {
+            return false;
+        }
+        self.eval(inst, inputs, t, y, s);
+        let Scratch { u, dval, coll, .. } = s;
+        for k in 0..self.n_tears() {
+            dval[self.dep_off[self.tear_slot0 + k]] = 1.0;
+        }
+        // pass 1, in evaluation order: sensitivities of every output slot
+        for &j in &self.order {
+            let bp = &self.blocks[j];
+            let coll = &mut coll[j];
+            coll.clear();
+            if !inst[j].block.jacobian(
+                t,
+                &y[bp.x_off..bp.x_off + bp.nx],
+                &u[bp.u_off..bp.u_off + bp.nu],
+                coll,
+            ) {
+                if bp.nx == 0 && bp.nu == 0 {
+                    continue;
+                }
+                return false;
+            }
+            let (a, b) = (self.dep_off[bp.y_slot], self.dep_off[bp.y_slot + bp.ny]);
+            dval[a..b].fill(0.0);
+            for &(o, st, v) in &coll.dy_dx {
+                if o < bp.ny && st < bp.nx {
+                    self.add_dep(dval, bp.y_slot + o, bp.x_off + st, v);
+                }
+            }
+            for &(o, i, v) in &coll.dy_du {
+                if o >= bp.ny || i >= bp.nu || v == 0.0 {
+                    continue;
+                }
+                let src = self.u_from[bp.u_off + i];
+                for p in self.dep_off[src]..self.dep_off[src + 1] {
+                    let dv = v * dval[p];
+                    self.add_dep(dval, bp.y_slot + o, self.dep_cols[p], dv);
+                }
+            }
+        }
+        // pass 2: state rows (their inputs may come from blocks later in the order)
+        for (bp, coll) in self.blocks.iter().zip(coll.iter()) {
+            if bp.nx == 0 {
+                continue;
+            }
+            for &(d, st, v) in &coll.dx_dx {
+                if d < bp.nx && st < bp.nx {
+                    jac.add(bp.x_off + d, bp.x_off + st, v);
+                }
+            }
+            for &(d, i, v) in &coll.dx_du {
+                if d >= bp.nx || i >= bp.nu || v == 0.0 {
+                    continue;
+                }
+                let src = self.u_from[bp.u_off + i];
+                for p in self.dep_off[src]..self.dep_off[src + 1] {
+                    jac.add(bp.x_off + d, self.dep_cols[p], v * dval[p]);
+                }
+            }
+        }
+        let ns = self.n_states;
+        for (k, &src) in self.tear_src.iter().enumerate() {
+            jac.add(ns + k, ns + k, 1.0);
+            for p in self.dep_off[src]..self.dep_off[src + 1] {
+                jac.add(ns + k, self.dep_cols[p], -dval[p]);
+            }
+        }
+        true
     }
 
     fn rhs(
@@ -1648,8 +1794,14 @@ impl DaeSystem for System {
         );
     }
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut dyn JacobianSink) -> bool {
-        let _ = (t, y, jac, self.plan.all_analytic);
-        false
+        self.plan.jacobian(
+            &self.def.instances,
+            &self.inputs,
+            t,
+            y,
+            &mut self.scratch,
+            jac,
+        )
     }
     fn sparsity(&self) -> Option<SparsityPattern> {
         Some(self.plan.sparsity.clone())

@@ -576,3 +576,194 @@ fn structural_change_rebuilds_when_not_running() {
     assert_eq!(sys.state_count(), 2);
     assert_eq!(sys.unknown_names(), vec!["tf.x[1]", "tf.x[2]"]);
 }
+
+struct Dense {
+    n: usize,
+    a: Vec<f64>,
+}
+
+impl spindle_solver::JacobianSink for Dense {
+    fn add(&mut self, row: usize, col: usize, value: f64) {
+        self.a[row * self.n + col] += value;
+    }
+}
+
+/// Analytic ∂f/∂y of the system against central differences, at a non-trivial point,
+/// and every non-zero inside the declared sparsity.
+fn check_jacobian(mut sys: System, t: f64) {
+    let n = sys.size();
+    let mut y = sys.initial_values_at(t);
+    for (i, v) in y.iter_mut().enumerate() {
+        *v += 0.1 * (i as f64 + 1.0).sin();
+    }
+    let mut an = Dense {
+        n,
+        a: vec![0.0; n * n],
+    };
+    assert!(sys.jacobian(t, &y, &mut an), "every block here is analytic");
+    let pattern: std::collections::HashSet<(usize, usize)> =
+        sys.sparsity().unwrap().entries.into_iter().collect();
+    let (mut f1, mut f2) = (vec![0.0; n], vec![0.0; n]);
+    for j in 0..n {
+        let h = 1e-6 * (1.0 + y[j].abs());
+        let save = y[j];
+        y[j] = save + h;
+        sys.rhs(t, &y, &mut f1);
+        y[j] = save - h;
+        sys.rhs(t, &y, &mut f2);
+        y[j] = save;
+        for i in 0..n {
+            let fd = (f1[i] - f2[i]) / (2.0 * h);
+            let a = an.a[i * n + j];
+            assert!(
+                (fd - a).abs() <= 1e-5 * (1.0 + fd.abs()),
+                "J[{i},{j}] ({} wrt {}): analytic {a} vs fd {fd}",
+                sys.unknown_names()[i],
+                sys.unknown_names()[j]
+            );
+            if fd.abs() > 1e-9 {
+                assert!(
+                    pattern.contains(&(i, j)),
+                    "({i},{j}) missing from the sparsity"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn analytic_jacobian_matches_finite_differences() {
+    // nonlinear loop: e = r − y; y = lim(k·e·m + x) with a notch and a lead-lag in it
+    let mut asm = Assembly::new();
+    asm.add_input("r", 1, "", "reference", 0.3).unwrap();
+    asm.add_input("w", 1, "rad/s", "notch frequency", 50.0)
+        .unwrap();
+    lib(&mut asm, "fb", "Blocks.Math.Feedback", &[]);
+    lib(&mut asm, "pd", "Blocks.Continuous.PD", &[("k", 2.0)]);
+    lib(
+        &mut asm,
+        "notch",
+        "Blocks.Continuous.Notch",
+        &[("Q", 3.0), ("depth", 0.1)],
+    );
+    lib(
+        &mut asm,
+        "ll",
+        "Blocks.Continuous.LeadLag",
+        &[("k", 1.5), ("z", -2.0), ("p", -20.0)],
+    );
+    lib(&mut asm, "prod", "Blocks.Math.Product", &[]);
+    lib(
+        &mut asm,
+        "plant",
+        "Blocks.Continuous.SecondOrder",
+        &[("w", 10.0), ("D", 0.3)],
+    );
+    lib(
+        &mut asm,
+        "lim",
+        "Blocks.Nonlinear.Limiter",
+        &[("uMax", 5.0), ("uMin", -5.0)],
+    );
+    asm.add_from_library(
+        "mux",
+        "Blocks.Routing.Mux",
+        BTreeMap::from([("n".to_string(), ParamValue::Vector(vec![1.0, 1.0]))]),
+    )
+    .unwrap();
+    asm.add_from_library(
+        "mg",
+        "Blocks.Math.MatrixGain",
+        BTreeMap::from([("K".to_string(), ParamValue::Matrix(vec![vec![1.0, 0.5]]))]),
+    )
+    .unwrap();
+    connect(&mut asm, "r", "fb.u1");
+    connect(&mut asm, "fb.y", "pd.u");
+    connect(&mut asm, "pd.y", "notch.u");
+    connect(&mut asm, "w", "notch.omega");
+    connect(&mut asm, "notch.y", "ll.u");
+    connect(&mut asm, "ll.y", "prod.u1");
+    connect(&mut asm, "fb.y", "prod.u2");
+    connect(&mut asm, "prod.y", "lim.u");
+    connect(&mut asm, "lim.y", "mux.u1");
+    connect(&mut asm, "plant.y", "mux.u2");
+    connect(&mut asm, "mux.y", "mg.u");
+    connect(&mut asm, "mg.y", "plant.u");
+    connect(&mut asm, "lim.y", "fb.u2");
+    let sys = asm.build().unwrap();
+    assert!(
+        sys.tear_count() >= 1,
+        "the loop through lim and fb is algebraic"
+    );
+    check_jacobian(sys, 0.2);
+    // and the loop-free lag chain
+    let mut asm = Assembly::new();
+    lib(&mut asm, "s", "Blocks.Sources.Sine", &[]);
+    lib(&mut asm, "a", "Blocks.Continuous.FirstOrder", &[("T", 0.3)]);
+    lib(&mut asm, "g", "Blocks.Math.Gain", &[("k", 3.0)]);
+    lib(&mut asm, "b", "Blocks.Continuous.Integrator", &[]);
+    connect(&mut asm, "s.y", "a.u");
+    connect(&mut asm, "a.y", "g.u");
+    connect(&mut asm, "g.y", "b.u");
+    check_jacobian(asm.build().unwrap(), 0.1);
+}
+
+#[test]
+fn nonlinear_loop_simulates_with_analytic_and_fd_jacobians_alike() {
+    let build = || {
+        let mut asm = Assembly::new();
+        lib(
+            &mut asm,
+            "r",
+            "Blocks.Sources.Sine",
+            &[("amplitude", 2.0), ("f", 2.0)],
+        );
+        lib(&mut asm, "fb", "Blocks.Math.Feedback", &[]);
+        lib(&mut asm, "g", "Blocks.Math.Gain", &[("k", 10.0)]);
+        lib(
+            &mut asm,
+            "lim",
+            "Blocks.Nonlinear.Limiter",
+            &[("uMax", 1.0), ("uMin", -1.0)],
+        );
+        lib(
+            &mut asm,
+            "lag",
+            "Blocks.Continuous.FirstOrder",
+            &[("T", 0.05)],
+        );
+        lib(&mut asm, "add", "Blocks.Math.Add", &[]);
+        connect(&mut asm, "r.y", "fb.u1");
+        connect(&mut asm, "fb.y", "g.u");
+        connect(&mut asm, "g.y", "lim.u");
+        connect(&mut asm, "lim.y", "lag.u");
+        connect(&mut asm, "lim.y", "add.u1");
+        connect(&mut asm, "lag.y", "add.u2");
+        connect(&mut asm, "add.y", "fb.u2");
+        asm.build().unwrap()
+    };
+    let run = |analytic: bool| {
+        let sys = build();
+        let k = sys.variable_index("add.y").unwrap();
+        let mut o = Options::default();
+        o.use_analytic_jacobian = analytic;
+        o.rtol = 1e-8;
+        let mut sim = Simulation::new(sys, 0.0, o).unwrap();
+        let ts = sim.run(1.0, 0.01, Some(&[k]), None).unwrap();
+        (ts, sim.events().len())
+    };
+    let (a, ea) = run(true);
+    let (b, eb) = run(false);
+    assert!(ea >= 2 && ea == eb, "{ea} vs {eb} limiter events");
+    assert!(a.stats.jacobian_evaluations > 0);
+    for (x, y) in a
+        .column("add.y")
+        .unwrap()
+        .iter()
+        .zip(b.column("add.y").unwrap())
+    {
+        assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+    }
+    // the loop equation holds along the run: add.y = lim(10 (r − add.y)) + lag.y
+    assert!(a.column("add.y").unwrap().iter().all(|v| v.abs() < 2.5));
+}
