@@ -111,6 +111,9 @@ pub struct SimulationSnapshot {
     pub restart_pending: bool,
 }
 
+/// Most output samples one `run` records.
+const MAX_SAMPLES: f64 = 1e8;
+
 /// Consecutive events allowed at one time instant before the run is stopped.
 const MAX_EVENTS_AT_ONE_TIME: usize = 100;
 
@@ -278,14 +281,26 @@ impl Simulation {
     }
     /// Values of all [`System::variables`] at the current time.
     pub fn variables(&mut self) -> Vec<f64> {
-        let _ = self.restart_if_needed();
         let mut out = vec![0.0; self.bdf.system().variables().len()];
+        self.variables_into(&mut out);
+        out
+    }
+    /// Values of all [`System::variables`] at the current time into `out` (no allocation).
+    pub fn variables_into(&mut self, out: &mut [f64]) {
+        let _ = self.restart_if_needed();
         self.ybuf.copy_from_slice(self.bdf.y());
         let t = self.bdf.t();
-        self.bdf
-            .system_mut()
-            .eval_variables(t, &self.ybuf, &mut out);
-        out
+        self.bdf.system_mut().eval_variables(t, &self.ybuf, out);
+    }
+    /// Starts again at `t0` from the system's initial values (current inputs and
+    /// parameters; statistics keep counting, the event log is cleared).
+    pub fn reset(&mut self, t0: f64) -> Result<(), SimError> {
+        let y0 = self.bdf.system().initial_values_at(t0);
+        self.bdf.reinit(t0, &y0)?;
+        self.t0 = t0;
+        self.dirty = false;
+        self.events.clear();
+        Ok(())
     }
 
     /// Runs to `t_stop`, recording the variables with the given indices into
@@ -330,7 +345,14 @@ impl Simulation {
             .iter()
             .map(|&k| self.bdf.system().variables()[k].name.clone())
             .collect();
-        let n_points = ((t_stop - t0) / interval).floor() as usize + 2;
+        let samples = (t_stop - t0) / interval;
+        if samples > MAX_SAMPLES {
+            return Err(SimError::InvalidRequest(format!(
+                "an output interval of {interval:e} s from {t0} to {t_stop} would record {samples:.3e} \
+                 samples (at most {MAX_SAMPLES:e}): choose a larger interval"
+            )));
+        }
+        let n_points = (samples.floor() as usize + 2).min(1 << 20);
         let mut ts = TimeSeries {
             names,
             time: Vec::with_capacity(n_points),

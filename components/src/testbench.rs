@@ -628,7 +628,10 @@ impl TestBench {
                     .join("\n"),
             )
         })?;
-        let interval = self.interval.unwrap_or((stop - self.t0) / 500.0);
+        let span = stop - self.t0;
+        let interval = self
+            .interval
+            .unwrap_or(if span > 0.0 { span / 500.0 } else { 1.0 });
         let mut sim = Simulation::new(system, self.t0, self.options.clone())?;
         let result = sim.run(stop, interval, None, None);
         self.events = sim.events().to_vec();

@@ -767,3 +767,56 @@ fn nonlinear_loop_simulates_with_analytic_and_fd_jacobians_alike() {
     // the loop equation holds along the run: add.y = lim(10 (r − add.y)) + lag.y
     assert!(a.column("add.y").unwrap().iter().all(|v| v.abs() < 2.5));
 }
+
+#[test]
+fn run_requests_are_validated_and_reset_starts_over() {
+    let mut asm = Assembly::new();
+    lib(&mut asm, "c", "Blocks.Sources.Constant", &[]);
+    lib(
+        &mut asm,
+        "lag",
+        "Blocks.Continuous.FirstOrder",
+        &[("T", 0.1)],
+    );
+    connect(&mut asm, "c.y", "lag.u");
+    let sys = asm.build().unwrap();
+    let k = sys.variable_index("lag.y").unwrap();
+    let mut sim = Simulation::new(sys, 0.0, tight()).unwrap();
+    for (stop, dt) in [(1.0, 0.0), (1.0, f64::NAN), (-1.0, 0.1), (1.0, 1e-12)] {
+        let e = sim.run(stop, dt, None, None).unwrap_err();
+        assert!(
+            matches!(e, spindle_components::SimError::InvalidRequest(_)),
+            "{e}"
+        );
+    }
+    assert!(sim.run(1.0, 0.1, Some(&[99]), None).is_err());
+    let a = sim.run(0.5, 0.1, Some(&[k]), None).unwrap();
+    assert_eq!(a.time.len(), 6);
+    assert!((a.last("lag.y") - (1.0 - (-5.0f64).exp())).abs() < 1e-7);
+    assert!(sim.advance_to(0.4).is_err(), "cannot go back in time");
+    sim.reset(0.0).unwrap();
+    assert_eq!(sim.t(), 0.0);
+    let b = sim.run(0.5, 0.1, Some(&[k]), None).unwrap();
+    for (x, y) in a
+        .column("lag.y")
+        .unwrap()
+        .iter()
+        .zip(b.column("lag.y").unwrap())
+    {
+        assert!((x - y).abs() < 1e-12);
+    }
+}
+
+#[test]
+fn bench_reports_unknown_inputs_with_a_suggestion() {
+    let mut b =
+        spindle_components::TestBench::library("Blocks.Continuous.Notch", &[("Q", 2.0)]).unwrap();
+    b.input("omga", spindle_components::Signal::Constant(1.0));
+    let e = b.run(0.1).unwrap_err().to_string();
+    assert_eq!(e, "the block has no input `omga`; did you mean `omega`?");
+    let e = b
+        .frequency_response("u", "z", &[1.0])
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("no scalar output `z`"), "{e}");
+}

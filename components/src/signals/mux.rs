@@ -23,10 +23,19 @@ fn specs() -> Vec<ParamSpec> {
     .structural()]
 }
 
-/// Port sizes from an `n` parameter (positive integers).
+/// Largest total vector size of a Mux or Demux.
+pub(crate) const MAX_TOTAL: usize = 4096;
+
+/// Port sizes from an `n` parameter (positive integers, at most [`MAX_TOTAL`] in all).
 pub(crate) fn sizes(n: &[f64]) -> Result<Vec<usize>, String> {
     if n.is_empty() {
         return Err("n: needs at least one port size".into());
+    }
+    let total: f64 = n.iter().sum();
+    if total > MAX_TOTAL as f64 {
+        return Err(format!(
+            "n: the sizes add up to {total}, more than the {MAX_TOTAL} elements supported"
+        ));
     }
     n.iter()
         .map(|v| {
