@@ -114,6 +114,18 @@ pub struct Bdf<S: DaeSystem> {
     pub(crate) w: Work,
 }
 
+impl<S: DaeSystem> std::fmt::Debug for Bdf<S> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Bdf")
+            .field("n", &self.n)
+            .field("t", &self.core.tn)
+            .field("order", &self.core.kused)
+            .field("h", &self.core.hused)
+            .field("stats", &self.stats)
+            .finish_non_exhaustive()
+    }
+}
+
 pub(crate) fn err(kind: SolverErrorKind, t: f64, msg: impl Into<String>) -> SolverError {
     SolverError::new(kind, t, msg)
 }
@@ -559,6 +571,7 @@ impl<S: DaeSystem> Bdf<S> {
         let hmax = self.options.h_max;
         let mut nef = 0usize;
         let mut ncf = 0usize;
+        let mut last_failure: Option<SolverErrorKind> = None;
         loop {
             let tn = self.core.tn;
             let hmin = 100.0 * f64::EPSILON * tn.abs().max(f64::MIN_POSITIVE);
@@ -581,6 +594,17 @@ impl<S: DaeSystem> Bdf<S> {
                 landing = true;
             }
             if self.core.hh < hmin || !self.core.hh.is_finite() {
+                if let Some(SolverErrorKind::NonFinite) = last_failure {
+                    // f fails just beyond tn however small the step: say so
+                    return Err(err(
+                        SolverErrorKind::NonFinite,
+                        tn,
+                        format!(
+                            "f is not finite just after t = {tn:e} (step reduced to {:e})",
+                            self.core.hh
+                        ),
+                    ));
+                }
                 return Err(err(
                     SolverErrorKind::StepTooSmall,
                     tn,
@@ -609,6 +633,7 @@ impl<S: DaeSystem> Bdf<S> {
                         return Ok(());
                     }
                     self.core.restore();
+                    last_failure = Some(SolverErrorKind::TooManyErrorTestFailures);
                     nef += 1;
                     self.stats.error_test_failures += 1;
                     self.core.phase = 1;
@@ -628,6 +653,7 @@ impl<S: DaeSystem> Bdf<S> {
                 }
                 Err(crate::newton::Failure::Fatal(e)) => return Err(e),
                 Err(crate::newton::Failure::Recoverable(kind, msg)) => {
+                    last_failure = Some(kind);
                     self.core.restore();
                     ncf += 1;
                     self.stats.newton_failures += 1;
