@@ -1255,7 +1255,11 @@ impl Elaborator<'_> {
             }
         };
         if spec.kind != ParamKind::Bool {
-            if let (Some(have), Ok(want)) = (v.dim, Dimension::parse(spec.unit)) {
+            // An empty declared unit means "unspecified": not dimension-checked.
+            let declared = (!spec.unit.trim().is_empty())
+                .then(|| Dimension::parse(spec.unit).ok())
+                .flatten();
+            if let (Some(have), Some(want)) = (v.dim, declared) {
                 if have != want {
                     return Err(self.sm.diag(
                         span,
@@ -1657,26 +1661,27 @@ impl Elaborator<'_> {
             );
             return;
         }
-        // Units.
+        // Units (an empty unit is "unspecified" and connects to anything).
         if let (Some(su), Some(du)) = (
             src.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
             dst.nodes.first().and_then(|n| self.nodes[*n].unit.clone()),
         ) {
-            // `""` (components::units::ANY) is an unspecified unit: connects to anything.
-            let any = su.trim().is_empty() || du.trim().is_empty();
-            if let (false, Ok(x), Ok(y)) = (any, Dimension::parse(&su), Dimension::parse(&du)) {
-                if x != y {
-                    self.err(
-                        span,
-                        format!(
-                            "unit mismatch: `{sname}` is {} but `{dname}` is {}",
-                            x.describe(),
-                            y.describe()
-                        ),
-                        None,
-                    );
-                    return;
-                }
+            if !spindle_components::units::compatible(&su, &du) {
+                let show = |u: &str| {
+                    Dimension::parse(u)
+                        .map(|d| d.describe())
+                        .unwrap_or_else(|_| format!("\"{u}\""))
+                };
+                self.err(
+                    span,
+                    format!(
+                        "unit mismatch: `{sname}` is {} but `{dname}` is {}",
+                        show(&su),
+                        show(&du)
+                    ),
+                    None,
+                );
+                return;
             }
         }
         for (s, d) in src.nodes.iter().zip(&dst.nodes) {
