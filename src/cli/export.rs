@@ -21,8 +21,8 @@ pub const RUNTIME_ENV: &str = "SPINDLE_FMU_RUNTIME";
 #[command(
     about = "Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU",
     after_help = "The FMU's binary is Spindle's generic runtime library, copied, not compiled: \
-$SPINDLE_FMU_RUNTIME if set, else libspindle.so next to this executable, else \
-deps/libspindle.so next to it (where `cargo build`, `cargo run` and `cargo test` put it).\n\n\
+$SPINDLE_FMU_RUNTIME if set, else libspindle.so next to this executable or in deps/ \
+next to it, the newer of the two (where `cargo build`, `cargo run` and `cargo test` put it).\n\n\
 Examples:\n  spindle export models/amb_rig.mo -o amb_rig.fmu\n  \
 spindle export models/mass_spring_damper.mo -o msd.fmu -p mass.m=2 --interface inputs,outputs\n  \
 spindle export --block Sensors.EddyCurrent -o sensor.fmu"
@@ -51,7 +51,7 @@ pub struct ExportArgs {
 }
 
 /// The runtime library to pack: `$SPINDLE_FMU_RUNTIME`, else `libspindle.so` next to
-/// the executable, else in `deps/` next to it.
+/// the executable or in `deps/` next to it, whichever is newer.
 pub fn find_runtime() -> Result<PathBuf, String> {
     let lib = format!("libspindle.{}", spindle_fmi::LIB_EXTENSION);
     if let Some(p) = std::env::var_os(RUNTIME_ENV) {
@@ -66,7 +66,12 @@ pub fn find_runtime() -> Result<PathBuf, String> {
         .map_err(|e| format!("cannot locate the spindle executable: {e}"))?;
     let dir = exe.parent().unwrap_or(Path::new("."));
     let candidates = [dir.join(&lib), dir.join("deps").join(&lib)];
-    candidates.iter().find(|p| p.is_file()).cloned().ok_or_else(|| {
+    // `cargo build` puts the library next to the executable and in deps/; `cargo test`
+    // may refresh only deps/. Take the newer one, never a stale copy.
+    let mtime = |p: &Path| std::fs::metadata(p).and_then(|m| m.modified()).ok();
+    let mut found: Vec<&PathBuf> = candidates.iter().filter(|p| p.is_file()).collect();
+    found.sort_by_key(|p| std::cmp::Reverse(mtime(p)));
+    found.first().map(|p| (*p).clone()).ok_or_else(|| {
         format!(
             "cannot find the FMU runtime library: looked for {} and {}; build it with `cargo build --release` or set {RUNTIME_ENV}",
             candidates[0].display(),

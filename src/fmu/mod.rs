@@ -18,3 +18,6 @@ pub mod instance;
 pub mod layout;
 pub mod manifest;
 pub mod runtime;
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,149 @@
+//! Helpers shared by the `fmu_*` tests (included with `mod fmu_common;`).
+#![allow(dead_code)]
+
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+pub const WORKSPACE: &str = env!("CARGO_MANIFEST_DIR");
+
+pub fn spindle(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_spindle"))
+        .args(args)
+        .current_dir(WORKSPACE)
+        .output()
+        .expect("run spindle")
+}
+
+/// Runs spindle and panics with its stderr unless it succeeds.
+pub fn spindle_ok(args: &[&str]) -> Output {
+    let o = spindle(args);
+    assert!(
+        o.status.success(),
+        "spindle {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+/// A fresh scratch directory for one test (under the system temp dir).
+pub fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("spindle-fmu-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+pub fn model(rel: &str) -> String {
+    Path::new(WORKSPACE).join(rel).to_string_lossy().to_string()
+}
+
+/// The runtime library that `spindle export` packs (the same search as the CLI).
+pub fn runtime_lib() -> PathBuf {
+    let exe = PathBuf::from(env!("CARGO_BIN_EXE_spindle"));
+    let dir = exe.parent().unwrap();
+    let mut found: Vec<PathBuf> = [
+        dir.join("libspindle.so"),
+        dir.join("deps").join("libspindle.so"),
+    ]
+    .into_iter()
+    .filter(|p| p.is_file())
+    .collect();
+    found.sort_by_key(|p| std::cmp::Reverse(std::fs::metadata(p).and_then(|m| m.modified()).ok()));
+    found
+        .into_iter()
+        .next()
+        .expect("libspindle.so next to the spindle executable or in deps/")
+}
+
+/// Exports `args` (model file or flags) to `dir/name.fmu`.
+pub fn export(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let out = dir.join(format!("{name}.fmu"));
+    let mut a = vec!["export"];
+    a.extend_from_slice(args);
+    let o = out.to_string_lossy().to_string();
+    a.extend_from_slice(&["-o", &o]);
+    spindle_ok(&a);
+    out
+}
+
+/// Parses a CSV (header line, then numbers).
+pub fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let header: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(|s| s.trim().to_string())
+        .collect();
+    let rows = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|l| {
+            l.split(',')
+                .map(|x| x.trim().parse::<f64>().unwrap())
+                .collect()
+        })
+        .collect();
+    (header, rows)
+}
+
+/// The Python of `<workspace>/target/fmpy-venv`, created and given fmpy with pip when
+/// missing. Concurrent test processes are serialised with a lock file.
+pub fn fmpy_python() -> PathBuf {
+    let target = Path::new(WORKSPACE).join("target");
+    std::fs::create_dir_all(&target).unwrap();
+    let venv = target.join("fmpy-venv");
+    let python = venv.join("bin").join("python");
+    let lock = File::create(target.join("fmpy-venv.lock")).unwrap();
+    lock.lock().expect("lock target/fmpy-venv.lock");
+    let has_fmpy = |py: &Path| {
+        py.is_file()
+            && Command::new(py)
+                .args(["-c", "import fmpy, fmpy.validation, numpy"])
+                .output()
+                .map(|o| o.status.success())
+                .unwrap_or(false)
+    };
+    if !has_fmpy(&python) {
+        if !python.is_file() {
+            let o = Command::new("python3")
+                .args(["-m", "venv"])
+                .arg(&venv)
+                .output()
+                .expect("python3 must be installed to run the fmpy tests");
+            assert!(
+                o.status.success(),
+                "python3 -m venv failed: {}",
+                String::from_utf8_lossy(&o.stderr)
+            );
+        }
+        let o = Command::new(&python)
+            .args(["-m", "pip", "install", "--quiet", "fmpy"])
+            .output()
+            .expect("run pip");
+        assert!(
+            o.status.success(),
+            "pip install fmpy failed: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        assert!(
+            has_fmpy(&python),
+            "fmpy is still not importable after pip install"
+        );
+    }
+    drop(lock);
+    python
+}
+
+/// Runs `tests/fmpy/<script>` with the venv's Python.
+pub fn run_fmpy(script: &str, args: &[&str]) -> Output {
+    let py = fmpy_python();
+    let path = Path::new(WORKSPACE).join("tests").join("fmpy").join(script);
+    Command::new(py)
+        .arg(path)
+        .args(args)
+        .current_dir(WORKSPACE)
+        .output()
+        .expect("run python")
+}
