@@ -99,6 +99,24 @@ impl Lti {
         Ok(s)
     }
 
+    /// Similarity transform to scaled states `x̃ = diag(s)·x` (same transfer function).
+    pub fn scale_states(&mut self, s: &[f64]) {
+        let (n, m) = (self.n, self.m);
+        for i in 0..n {
+            for j in 0..n {
+                self.a[i * n + j] *= s[i] / s[j];
+            }
+            for j in 0..m {
+                self.b[i * m + j] *= s[i];
+            }
+        }
+        for i in 0..self.p {
+            for j in 0..n {
+                self.c[i * n + j] /= s[j];
+            }
+        }
+    }
+
     pub fn outputs(&self, x: &[f64], u: &[f64], y: &mut [f64]) {
         let (n, m) = (self.n, self.m);
         for (i, yi) in y.iter_mut().enumerate().take(self.p) {

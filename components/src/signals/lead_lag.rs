@@ -1,7 +1,8 @@
 //! `Blocks.Continuous.LeadLag`: `y = k·(s − z)/(s − p)·u`, a zero at `s = z` and a pole
 //! at `s = p` (both real, in rad/s; negative for the usual left half-plane). Lead when
 //! `|z| < |p|`, lag when `|z| > |p|`. DC gain `k·z/p`, high-frequency gain `k`.
-//! Realisation: `ẋ = p·x + u`, `y = k·(p − z)·x + k·u`.
+//! Realisation with the state scaled to the order of the input (`c = |p|`, or 1 when
+//! `p = 0`): `ẋ = p·x + c·u`, `y = k·(p − z)/c·x + k·u`.
 
 use super::common::{any, LinearBlock, Lti};
 use crate::block::{Block, BlockType, Feedthrough, StateSpec};
@@ -35,10 +36,11 @@ fn specs() -> Vec<ParamSpec> {
 
 fn build(p: &Params) -> Result<Box<dyn Block>, String> {
     let (k, z, pole) = (p.real("k"), p.real("z"), p.real("p"));
+    let c = if pole != 0.0 { pole.abs() } else { 1.0 };
     let mut lti = Lti::zeros(1, 1, 1);
     lti.a[0] = pole;
-    lti.b[0] = 1.0;
-    lti.c[0] = k * (pole - z);
+    lti.b[0] = c;
+    lti.c[0] = k * (pole - z) / c;
     lti.d[0] = k;
     let ft = if k != 0.0 {
         Feedthrough::All

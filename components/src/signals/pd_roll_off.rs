@@ -1,11 +1,15 @@
 //! `Blocks.Continuous.PDRollOff`: the PD law of magnetic-bearing controllers with both
 //! terms rolled off by the same time constant:
 //! `y = kp/(T·s + 1)·u + kd·s/(T·s + 1)²·u = ((kp·T + kd)·s + kp)/(T·s + 1)²·u`.
-//! Strictly proper (no direct feedthrough), realised in controllable canonical form.
+//! Strictly proper (no direct feedthrough). Realised as two cascaded lags, so that both
+//! states are of the order of the input at any roll-off frequency:
+//! `ẋ₁ = (u − x₁)/T`, `ẋ₂ = (x₁ − x₂)/T`, `y = kp·x₁ + kd·(x₁ − x₂)/T`
+//! (`x₁ = u/(Ts+1)`, `x₂ = u/(Ts+1)²`, and `kd·s·x₂ = kd·ẋ₂`).
 
-use super::common::{any, state_vector, LinearBlock, Lti};
-use crate::block::{Block, BlockType, Feedthrough};
+use super::common::{any, LinearBlock, Lti};
+use crate::block::{Block, BlockType, Feedthrough, StateSpec};
 use crate::params::{ParamSpec, Params};
+use crate::units::ANY;
 
 pub const TYPE: BlockType = BlockType {
     name: "Blocks.Continuous.PDRollOff",
@@ -29,13 +33,19 @@ fn specs() -> Vec<ParamSpec> {
 
 fn build(p: &Params) -> Result<Box<dyn Block>, String> {
     let (kp, kd, t) = (p.real("kp"), p.real("kd"), p.real("T"));
-    let lti = Lti::from_tf(&[kp * t + kd, kp], &[t * t, 2.0 * t, 1.0])?;
+    let mut lti = Lti::zeros(2, 1, 1);
+    lti.a = vec![-1.0 / t, 0.0, 1.0 / t, -1.0 / t];
+    lti.b = vec![1.0 / t, 0.0];
+    lti.c = vec![kp + kd / t, -kd / t];
     Ok(LinearBlock::new(
         TYPE.name,
         p,
         vec![any("u", "Control error")],
         vec![any("y", "Controller output")],
-        state_vector("x", &[0.0, 0.0], "State of the controllable canonical form"),
+        vec![
+            StateSpec::new("x1", ANY, "Input after one roll-off lag", 0.0),
+            StateSpec::new("x2", ANY, "Input after two roll-off lags", 0.0),
+        ],
         lti,
         Feedthrough::None,
     ))
@@ -62,6 +72,21 @@ mod tests {
             let e = Complex::from(kp) / lag + s * kd / (lag * lag);
             assert!((*h - e).norm() / e.norm() < 1e-6, "{f} Hz: {h:?} vs {e:?}");
         }
+    }
+
+    #[test]
+    fn states_stay_of_the_order_of_the_input_at_a_fast_roll_off() {
+        // T = 50 us: a canonical realisation would have states ~ T^2 u = 2.5e-9 u
+        let mut b = TestBench::library(
+            "Blocks.Continuous.PDRollOff",
+            &[("kp", 1.0e4), ("kd", 5.0), ("T", 5.0e-5)],
+        )
+        .unwrap();
+        b.input("u", Signal::step(0.0, 1e-3));
+        b.interval(1e-5);
+        let out = b.run(2e-3).unwrap();
+        assert!((out.last("x1") - 1e-3).abs() < 1e-9 && (out.last("x2") - 1e-3).abs() < 1e-9);
+        assert!((out.last("y") - 10.0).abs() < 1e-5, "{}", out.last("y"));
     }
 
     #[test]

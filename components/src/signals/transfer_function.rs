@@ -1,8 +1,12 @@
 //! `Blocks.Continuous.TransferFunction`: `y = b(s)/a(s)·u` with `b` and `a` the
 //! coefficients in descending powers of s (`b = {2, 1}`, `a = {1, 3, 2}` is
 //! `(2s + 1)/(s² + 3s + 2)`). Must be proper (`size(b) ≤ size(a)`, `a[1] ≠ 0`). Realised
-//! in controllable canonical form with states `x[1..n]`, `n = size(a) − 1`; direct
-//! feedthrough exactly when `size(b) = size(a)` (a biproper function).
+//! in controllable canonical form with states `x[1..n]`, `n = size(a) − 1`, scaled so
+//! that they are of the order of the input whatever the pole frequencies: with `ρ` the
+//! geometric mean of the pole magnitudes, `|a[n+1]/a[1]|^(1/n)` (or, with a pole at 0,
+//! `max_k |a[k+1]/a[1]|^(1/k)`), the state `x[i]` of the block is `ρ^i` times the
+//! canonical state `s^(n−i)/a(s)·u`. Direct feedthrough
+//! exactly when `size(b) = size(a)` (a biproper function).
 
 use super::common::{any, state_vector, LinearBlock, Lti};
 use crate::block::{Block, BlockType, Feedthrough};
@@ -33,14 +37,32 @@ fn specs() -> Vec<ParamSpec> {
             "x_start",
             "",
             vec![],
-            "Initial state values (empty: all zero), size(a) - 1 elements",
+            "Initial values of the (scaled) states (empty: all zero), size(a) - 1 elements",
         ),
     ]
 }
 
 fn build(p: &Params) -> Result<Box<dyn Block>, String> {
     let (b, a) = (p.vector("b"), p.vector("a"));
-    let lti = Lti::from_tf(b, a)?;
+    let mut lti = Lti::from_tf(b, a)?;
+    let n = a.len() - 1;
+    let rho = if n > 0 && a[n] != 0.0 {
+        (a[n] / a[0]).abs().powf(1.0 / n as f64)
+    } else {
+        (1..a.len())
+            .filter(|&k| a[k] != 0.0)
+            .map(|k| (a[k] / a[0]).abs().powf(1.0 / k as f64))
+            .fold(0.0f64, f64::max)
+    };
+    let rho = if rho.is_finite() && rho > 0.0 {
+        rho
+    } else {
+        1.0
+    };
+    let scale: Vec<f64> = (0..lti.n).map(|i| rho.powi(i as i32 + 1)).collect();
+    if scale.iter().all(|s| s.is_finite() && *s > 0.0) {
+        lti.scale_states(&scale);
+    }
     let x0 = p.vector("x_start");
     let start = match x0.len() {
         0 => vec![0.0; lti.n],
@@ -62,7 +84,11 @@ fn build(p: &Params) -> Result<Box<dyn Block>, String> {
         p,
         vec![any("u", "Input signal")],
         vec![any("y", "Output signal")],
-        state_vector("x", &start, "State of the controllable canonical form"),
+        state_vector(
+            "x",
+            &start,
+            "Scaled state of the controllable canonical form",
+        ),
         lti,
         ft,
     ))
@@ -117,6 +143,23 @@ mod tests {
             let e = 3.0 - 2.0 * (-t).exp();
             assert!((y - e).abs() < 1e-6, "t = {t}: {y} vs {e}");
         }
+    }
+
+    #[test]
+    fn fast_poles_keep_states_of_the_order_of_the_input() {
+        // (1e8)/(s^2 + 2e4 s + 1e8): poles at 1e4 rad/s; canonical x2 = u/1e8
+        let mut tb = bench(vec![1e8], vec![1.0, 2e4, 1e8]);
+        tb.input("u", Signal::step(0.0, 2.0));
+        tb.interval(1e-4);
+        let out = tb.run(5e-3).unwrap();
+        assert!((out.last("y") - 2.0).abs() < 1e-6, "{}", out.last("y"));
+        // x[2] = rho^2 * u/a(0) = 1e8 * 2/1e8
+        assert!(
+            (out.last("x[2]") - 2.0).abs() < 1e-6,
+            "{}",
+            out.last("x[2]")
+        );
+        assert!(out.last("x[1]").abs() < 1e-6);
     }
 
     #[test]
