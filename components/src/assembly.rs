@@ -662,6 +662,7 @@ impl Assembly {
             plan,
             scratch,
             inputs,
+            time_cap: None,
         })
     }
 
@@ -1350,9 +1351,36 @@ pub struct System {
     plan: Plan,
     scratch: Scratch,
     inputs: Vec<f64>,
+    /// A pending time event: blocks see `t` no later than just below it.
+    time_cap: Option<f64>,
 }
 
 impl System {
+    /// The time the blocks see: `t`, or the left limit of a pending time event.
+    fn block_time(&self, t: f64) -> f64 {
+        match self.time_cap {
+            Some(c) if t >= c => prev_float(c),
+            _ => t,
+        }
+    }
+
+    /// The earliest [`Block::next_time_event`] of all blocks strictly after `t`.
+    pub fn next_time_event(&self, t: f64) -> Option<f64> {
+        self.def
+            .instances
+            .iter()
+            .filter_map(|i| i.block.next_time_event(t))
+            .filter(|te| *te > t && te.is_finite())
+            .min_by(f64::total_cmp)
+    }
+
+    /// Declares the next time event: from now on, and until changed, evaluations at
+    /// `t ≥ event` use the left limit just below `event` (the integrator lands exactly
+    /// on the event with the values from before it). `None` clears it.
+    pub fn set_time_event(&mut self, event: Option<f64>) {
+        self.time_cap = event;
+    }
+
     /// Names of the DAE unknowns (states, then tear variables).
     pub fn unknown_names(&self) -> Vec<String> {
         self.plan.unknown_names.clone()
@@ -1374,6 +1402,7 @@ impl System {
     /// Start values with the tear variables solved (Newton with a finite-difference
     /// Jacobian) for the states' start values, the current inputs and time `t`.
     pub fn initial_values_at(&self, t: f64) -> Vec<f64> {
+        let t = self.block_time(t);
         let mut y = self.plan.x_start.clone();
         let nt = self.plan.n_tears();
         if nt == 0 {
@@ -1460,6 +1489,7 @@ impl System {
     }
     /// Top-level outputs at (t, y).
     pub fn eval_outputs(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
         for (o, &s) in out.iter_mut().zip(&self.plan.top_out_slots) {
@@ -1477,6 +1507,7 @@ impl System {
     }
     /// Values of [`System::variables`] at (t, y), same order.
     pub fn eval_variables(&mut self, t: f64, y: &[f64], out: &mut [f64]) {
+        let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
         for (o, src) in out.iter_mut().zip(&self.plan.var_src) {
@@ -1488,6 +1519,7 @@ impl System {
     }
     /// Values of selected variables (indices into [`System::variables`]) at (t, y).
     pub fn eval_selected(&mut self, t: f64, y: &[f64], which: &[usize], out: &mut [f64]) {
+        let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
         for (o, &k) in out.iter_mut().zip(which) {
@@ -1670,6 +1702,7 @@ impl System {
     /// Applies block event handlers for the fired zero-crossing indices (global
     /// numbering as in [`DaeSystem::roots`]); returns `true` if `y` changed.
     pub fn handle_events(&mut self, t: f64, y: &mut [f64], fired: &[usize]) -> bool {
+        let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
         let mut changed = false;
@@ -1706,6 +1739,18 @@ impl System {
                 )
             })
     }
+}
+
+/// The largest float below `x` (finite `x`).
+fn prev_float(x: f64) -> f64 {
+    if x.is_nan() || x == f64::NEG_INFINITY {
+        return x;
+    }
+    if x == 0.0 {
+        return -f64::from_bits(1);
+    }
+    let b = x.to_bits();
+    f64::from_bits(if x > 0.0 { b - 1 } else { b + 1 })
 }
 
 /// What must stay equal for a block to be swapped in place.
@@ -1784,6 +1829,7 @@ impl DaeSystem for System {
         }
     }
     fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        let t = self.block_time(t);
         self.plan.rhs(
             &self.def.instances,
             &self.inputs,
@@ -1794,6 +1840,7 @@ impl DaeSystem for System {
         );
     }
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut dyn JacobianSink) -> bool {
+        let t = self.block_time(t);
         self.plan.jacobian(
             &self.def.instances,
             &self.inputs,
@@ -1810,6 +1857,7 @@ impl DaeSystem for System {
         self.plan.n_roots
     }
     fn roots(&mut self, t: f64, y: &[f64], g: &mut [f64]) {
+        let t = self.block_time(t);
         let p = &self.plan;
         p.eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
         for (j, bp) in p.blocks.iter().enumerate() {

@@ -127,6 +127,15 @@ pub trait Block: Send + Sync {
     fn on_event(&self, _index: usize, _t: f64, _x: &mut [f64], _u: &[f64]) -> bool {
         false
     }
+
+    /// The first time strictly after `t` at which the outputs jump or kink as a known
+    /// function of time (a step, a ramp's corner, a table breakpoint), or `None`.
+    /// The simulation stops exactly there — evaluating the block at that instant with
+    /// its left limit (`t` just below the event) — and restarts the integrator, so a
+    /// time event costs no failed steps and no root search.
+    fn next_time_event(&self, _t: f64) -> Option<f64> {
+        None
+    }
 }
 
 /// A block type in the library: its declaration and how to build an instance.

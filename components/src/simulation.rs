@@ -98,6 +98,9 @@ pub struct EventRecord {
     pub fired: Vec<usize>,
     /// +1 rising, −1 falling, per entry of `fired`.
     pub directions: Vec<i8>,
+    /// A time event announced by a block ([`crate::Block::next_time_event`]); then
+    /// `fired` and `directions` are empty.
+    pub time_event: bool,
 }
 
 /// Everything that changes during a run, for FMU get/set/serialize state: the
@@ -123,9 +126,12 @@ pub struct Simulation {
     t0: f64,
     /// An input or parameter changed since the last (re)start.
     dirty: bool,
+    /// The next time event after `t()` (mirrored into the system's time cap).
+    next_ev: Option<f64>,
     events: Vec<EventRecord>,
     ybuf: Vec<f64>,
     record_events: bool,
+    event_samples: bool,
 }
 
 impl Simulation {
@@ -134,14 +140,19 @@ impl Simulation {
     pub fn new(system: System, t0: f64, options: Options) -> Result<Self, SimError> {
         let y0 = system.initial_values_at(t0);
         let n = system.size();
+        let mut system = system;
+        let next_ev = system.next_time_event(t0);
+        system.set_time_event(next_ev);
         let bdf = Bdf::new(system, t0, &y0, options)?;
         Ok(Self {
             bdf,
             t0,
             dirty: false,
+            next_ev,
             events: Vec::new(),
             ybuf: vec![0.0; n],
             record_events: true,
+            event_samples: true,
         })
     }
     pub fn t(&self) -> f64 {
@@ -164,6 +175,11 @@ impl Simulation {
     /// [`Simulation::keep_event_log`]).
     pub fn events(&self) -> &[EventRecord] {
         &self.events
+    }
+    /// Whether [`Simulation::run`] records the two extra samples (before, after) at
+    /// every event (default `true`); with `false` only the regular grid is recorded.
+    pub fn record_event_samples(&mut self, on: bool) {
+        self.event_samples = on;
     }
     pub fn keep_event_log(&mut self, keep: bool) {
         self.record_events = keep;
@@ -231,6 +247,7 @@ impl Simulation {
                 t: ev.t,
                 fired: ev.fired.clone(),
                 directions: ev.directions.clone(),
+                time_event: false,
             });
         }
         if *same_time > MAX_EVENTS_AT_ONE_TIME {
@@ -240,6 +257,46 @@ impl Simulation {
             )));
         }
         Ok(())
+    }
+
+    /// The next time event, when it comes before `t_stop`.
+    fn stop_before(&self, t_stop: f64) -> f64 {
+        match self.next_ev {
+            Some(te) if te < t_stop => te,
+            _ => t_stop,
+        }
+    }
+
+    /// At a time event (the integrator is exactly on it, with left-limit values):
+    /// announce the next one, then restart with the values after it.
+    fn on_time_event(&mut self) -> Result<(), SimError> {
+        let te = self.bdf.t();
+        self.next_ev = self.bdf.system().next_time_event(te);
+        let next = self.next_ev;
+        self.bdf.system_mut().set_time_event(next);
+        self.ybuf.copy_from_slice(self.bdf.y());
+        self.bdf.reinit(te, &self.ybuf)?;
+        if self.record_events {
+            self.events.push(EventRecord {
+                t: te,
+                fired: vec![],
+                directions: vec![],
+                time_event: true,
+            });
+        }
+        Ok(())
+    }
+
+    fn at_time_event(&self) -> bool {
+        self.next_ev == Some(self.bdf.t())
+    }
+
+    /// Re-derives the pending time event from the current time (after a jump in time).
+    fn refresh_time_event(&mut self) {
+        let t = self.bdf.t();
+        self.next_ev = self.bdf.system().next_time_event(t);
+        let next = self.next_ev;
+        self.bdf.system_mut().set_time_event(next);
     }
 
     /// Advances exactly to `t` (never past it), handling events on the way.
@@ -253,8 +310,16 @@ impl Simulation {
         self.restart_if_needed()?;
         let mut same = 0;
         loop {
-            match self.bdf.advance_to(t)? {
-                StepOutcome::Reached => return Ok(()),
+            let target = self.stop_before(t);
+            match self.bdf.advance_to(target)? {
+                StepOutcome::Reached => {
+                    if self.at_time_event() {
+                        self.on_time_event()?;
+                    }
+                    if target >= t {
+                        return Ok(());
+                    }
+                }
                 StepOutcome::Stepped => {}
                 StepOutcome::Root(ev) => {
                     self.on_root(&ev, &mut same)?;
@@ -300,6 +365,7 @@ impl Simulation {
         self.t0 = t0;
         self.dirty = false;
         self.events.clear();
+        self.refresh_time_event();
         Ok(())
     }
 
@@ -310,7 +376,9 @@ impl Simulation {
     /// `t0` is the current time. The integrator steps freely (its steps are not limited
     /// by `interval`); output points are interpolated from its dense output. At an event
     /// the values just before and just after it are recorded as two samples at the event
-    /// time, so jumps show as vertical edges.
+    /// time, so jumps show as vertical edges (see [`Simulation::record_event_samples`]).
+    /// Time events of blocks (steps, table breakpoints) are hit exactly: the integrator
+    /// lands on them with the left-limit values and restarts with the new ones.
     pub fn run(
         &mut self,
         t_stop: f64,
@@ -383,13 +451,14 @@ impl Simulation {
         while self.bdf.t() < t_stop {
             // without unknowns the solver moves time in one jump; stepping grid point by
             // grid point keeps zero crossings of g(t) from being jumped over in pairs
-            let target = if n == 0 { grid(k).min(t_stop) } else { t_stop };
+            let target = self.stop_before(t_stop);
+            let target = if n == 0 { grid(k).min(target) } else { target };
             let outcome = self.bdf.step(target)?;
             let tn = self.bdf.t();
-            // grid points inside (tprev, tn] (strictly before tn for a root: recorded below)
-            while grid(k) < t_stop
-                && (grid(k) < tn || (grid(k) == tn && !matches!(outcome, StepOutcome::Root(_))))
-            {
+            let root = matches!(outcome, StepOutcome::Root(_));
+            let event_here = root || self.at_time_event();
+            // grid points inside (tprev, tn] (strictly before tn at an event: recorded below)
+            while grid(k) < t_stop && (grid(k) < tn || (grid(k) == tn && !event_here)) {
                 let tg = grid(k);
                 if self.bdf.interpolate(tg, &mut yint).is_err() {
                     // the step to a root was re-taken in pieces: linear between samples
@@ -401,16 +470,24 @@ impl Simulation {
                 record(&mut ts, self.bdf.system_mut(), tg, &yint, &mut vals);
                 k += 1;
             }
-            if let StepOutcome::Root(ev) = outcome {
-                yint.copy_from_slice(self.bdf.y());
-                record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
-                self.on_root(&ev, &mut same)?;
-                if tn < t_stop {
+            if event_here {
+                // the value just before the event, then the value after it
+                if self.event_samples {
                     yint.copy_from_slice(self.bdf.y());
                     record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
                 }
-                while grid(k) <= tn && grid(k) < t_stop {
-                    k += 1;
+                if let StepOutcome::Root(ev) = &outcome {
+                    self.on_root(ev, &mut same)?;
+                }
+                if self.at_time_event() {
+                    self.on_time_event()?;
+                }
+                if self.event_samples {
+                    yint.copy_from_slice(self.bdf.y());
+                    record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
+                    while grid(k) <= tn && grid(k) < t_stop {
+                        k += 1;
+                    }
                 }
             }
             yprev.copy_from_slice(self.bdf.y());
@@ -463,6 +540,7 @@ impl Simulation {
         self.bdf.system_mut().set_inputs(&s.inputs);
         self.bdf.restore(&s.solver)?;
         self.dirty = s.restart_pending;
+        self.refresh_time_event();
         self.events.retain(|e| e.t <= s.solver.t());
         Ok(())
     }

@@ -107,6 +107,7 @@ impl Signal {
             Signal::Step { t0, .. } => vec![*t0],
             Signal::Table(rows) => {
                 let mut b: Vec<f64> = rows.iter().map(|r| r.0).collect();
+                b.sort_by(f64::total_cmp);
                 b.dedup();
                 b
             }
@@ -164,13 +165,8 @@ impl Block for SignalSource {
     fn outputs_eval(&self, t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
         y[0] = self.signal.value(t);
     }
-    fn zero_crossing_count(&self) -> usize {
-        self.breaks.len()
-    }
-    fn zero_crossings(&self, t: f64, _x: &[f64], _u: &[f64], g: &mut [f64]) {
-        for (g, b) in g.iter_mut().zip(&self.breaks) {
-            *g = t - b;
-        }
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        crate::signals::source::next_break(&self.breaks, t)
     }
 }
 
@@ -214,6 +210,9 @@ impl Block for Shared {
     fn on_event(&self, index: usize, t: f64, x: &mut [f64], u: &[f64]) -> bool {
         self.0.on_event(index, t, x, u)
     }
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        self.0.next_time_event(t)
+    }
 }
 
 /// Lets a boxed block (e.g. from [`crate::library::instantiate`]) go where an
@@ -254,6 +253,9 @@ impl Block for Box<dyn Block> {
     }
     fn on_event(&self, index: usize, t: f64, x: &mut [f64], u: &[f64]) -> bool {
         (**self).on_event(index, t, x, u)
+    }
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        (**self).next_time_event(t)
     }
 }
 

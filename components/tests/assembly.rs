@@ -820,3 +820,69 @@ fn bench_reports_unknown_inputs_with_a_suggestion() {
         .to_string();
     assert!(e.contains("no scalar output `z`"), "{e}");
 }
+
+#[test]
+fn time_events_are_hit_exactly_with_left_and_right_values() {
+    let build = || {
+        let mut asm = Assembly::new();
+        lib(
+            &mut asm,
+            "step",
+            "Blocks.Sources.Step",
+            &[("startTime", 0.3), ("height", 2.0)],
+        );
+        lib(
+            &mut asm,
+            "lag",
+            "Blocks.Continuous.FirstOrder",
+            &[("T", 0.1)],
+        );
+        asm.add_output("y", 1, "", "").unwrap();
+        asm.add_output("u", 1, "", "").unwrap();
+        connect(&mut asm, "step.y", "lag.u");
+        connect(&mut asm, "lag.y", "y");
+        connect(&mut asm, "step.y", "u");
+        asm.build().unwrap()
+    };
+    let exact = |t: f64| {
+        if t <= 0.3 {
+            0.0
+        } else {
+            2.0 * (1.0 - (-(t - 0.3) / 0.1).exp())
+        }
+    };
+
+    // FMU-style: communication points straddling the step
+    let mut sim = Simulation::new(build(), 0.0, tight()).unwrap();
+    sim.advance_to(0.25).unwrap();
+    assert_eq!(sim.outputs(), vec![0.0, 0.0]);
+    sim.advance_to(0.3).unwrap();
+    // at the event time the event has been handled: the input has stepped
+    assert_eq!(sim.outputs()[1], 2.0);
+    sim.advance_to(0.5).unwrap();
+    assert!((sim.outputs()[0] - exact(0.5)).abs() < 1e-8);
+    assert_eq!(sim.events().len(), 1);
+    assert!(sim.events()[0].time_event && sim.events()[0].t == 0.3);
+    assert!(sim.stats().error_test_failures <= 1, "{:?}", sim.stats());
+
+    // recorded run: two samples at the event, left limit first
+    let sys = build();
+    let u = sys.variable_index("u").unwrap();
+    let y = sys.variable_index("y").unwrap();
+    let mut sim = Simulation::new(sys, 0.0, tight()).unwrap();
+    let out = sim.run(1.0, 0.1, Some(&[u, y]), None).unwrap();
+    let i = out.time.iter().position(|t| *t == 0.3).unwrap();
+    assert_eq!(out.time[i + 1], 0.3);
+    assert_eq!((out.columns[0][i], out.columns[0][i + 1]), (0.0, 2.0));
+    for (t, y) in out.time.iter().zip(&out.columns[1]) {
+        assert!((y - exact(*t)).abs() < 1e-8, "t = {t}: {y}");
+    }
+    // and without the event samples only the grid (0, 0.1, …, 1) remains
+    let mut sim = Simulation::new(build(), 0.0, tight()).unwrap();
+    sim.record_event_samples(false);
+    let out = sim.run(1.0, 0.1, Some(&[u, y]), None).unwrap();
+    assert_eq!(out.time.len(), 11);
+    for (t, y) in out.time.iter().zip(&out.columns[1]) {
+        assert!((y - exact(*t)).abs() < 1e-8, "t = {t}: {y}");
+    }
+}

@@ -286,6 +286,19 @@ pub(crate) fn poly_jw(c: &[f64], w: f64) -> (f64, f64) {
     (re, im)
 }
 
+/// `(t, value, before_event)` for every sample of a column: the first of two samples
+/// at the same time is the left limit just before an event.
+#[cfg(test)]
+pub(crate) fn samples(out: &crate::TimeSeries, name: &str) -> Vec<(f64, f64, bool)> {
+    let c = out.column(name).expect("column exists");
+    (0..c.len())
+        .map(|i| {
+            let before = i + 1 < c.len() && out.time[i + 1] == out.time[i];
+            (out.time[i], c[i], before)
+        })
+        .collect()
+}
+
 #[cfg(test)]
 pub(crate) fn cdiv(a: (f64, f64), b: (f64, f64)) -> (f64, f64) {
     let den = b.0 * b.0 + b.1 * b.1;

@@ -67,8 +67,8 @@ mod tests {
         .unwrap();
         b.interval(0.005);
         let out = b.run(1.0).unwrap();
-        for (t, y) in out.time.iter().zip(out.column("y").unwrap()) {
-            let e = if *t < 0.1 {
+        for (t, y, before) in super::super::common::samples(&out, "y") {
+            let e = if t < 0.1 || before {
                 0.5
             } else {
                 0.5 + 2.0 * (2.0 * PI * 3.0 * (t - 0.1) + 0.4).sin()

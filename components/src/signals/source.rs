@@ -1,6 +1,6 @@
 //! [`TimeSource`]: the implementation behind the `Blocks.Sources.*` blocks — one output
-//! `y = f(t)`, with a zero-crossing function `t − tᵢ` at every time where `f` jumps or
-//! has a kink, so that the integrator stops and restarts exactly there.
+//! `y = f(t)`, with a time event ([`Block::next_time_event`]) at every time where `f`
+//! jumps or has a kink, so that the integrator stops and restarts exactly there.
 
 use crate::block::{Block, Feedthrough, PortSpec};
 use crate::params::Params;
@@ -58,12 +58,13 @@ impl Block for TimeSource {
     fn outputs_eval(&self, t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
         y[0] = (self.f)(t);
     }
-    fn zero_crossing_count(&self) -> usize {
-        self.breaks.len()
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        next_break(&self.breaks, t)
     }
-    fn zero_crossings(&self, t: f64, _x: &[f64], _u: &[f64], g: &mut [f64]) {
-        for (gi, tb) in g.iter_mut().zip(&self.breaks) {
-            *gi = t - tb;
-        }
-    }
+}
+
+/// The first of the sorted `breaks` strictly after `t`.
+pub(crate) fn next_break(breaks: &[f64], t: f64) -> Option<f64> {
+    let i = breaks.partition_point(|b| *b <= t);
+    breaks.get(i).copied()
 }

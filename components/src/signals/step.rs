@@ -1,5 +1,6 @@
 //! `Blocks.Sources.Step`: `y = offset` before `startTime`, `offset + height` from
-//! `startTime` on; the jump is an event (zero crossing `t − startTime`).
+//! `startTime` on; the jump is a time event (the integrator stops and
+//! restarts exactly at `startTime`).
 
 use super::common::any;
 use super::source::TimeSource;
@@ -45,12 +46,15 @@ mod tests {
         .unwrap();
         b.interval(0.01);
         let out = b.run(1.0).unwrap();
-        for (t, y) in out.time.iter().zip(out.column("y").unwrap()) {
-            let expect = if *t < 0.35 { -1.0 } else { 2.0 };
-            assert_eq!(*y, expect, "t = {t}");
+        for (t, y, before) in super::super::common::samples(&out, "y") {
+            let expect = if t < 0.35 || before { -1.0 } else { 2.0 };
+            assert_eq!(y, expect, "t = {t}");
         }
+        // the jump shows as two samples at the step time: before and after
+        let at: Vec<f64> = out.time.iter().copied().filter(|t| *t == 0.35).collect();
+        assert_eq!(at.len(), 2);
         let ev = b.events();
         assert_eq!(ev.len(), 1, "{ev:?}");
-        assert!((ev[0].t - 0.35).abs() < 1e-9, "{ev:?}");
+        assert!(ev[0].t == 0.35 && ev[0].time_event, "{ev:?}");
     }
 }

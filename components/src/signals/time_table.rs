@@ -112,9 +112,13 @@ mod tests {
                 0.0
             }
         };
-        for (t, y) in out.time.iter().zip(out.column("y").unwrap()) {
-            assert!((y - expect(*t)).abs() < 1e-12, "t = {t}: {y}");
+        for (t, y, before) in super::super::common::samples(&out, "y") {
+            // just before an event the value is the left limit
+            let e = if before { expect(t - 1e-12) } else { expect(t) };
+            assert!((y - e).abs() < 1e-9, "t = {t}: {y} vs {e}");
         }
+        let ev: Vec<f64> = b.events().iter().map(|e| e.t).collect();
+        assert_eq!(ev, vec![0.4, 0.6, 1.0]);
     }
 
     #[test]
