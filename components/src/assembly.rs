@@ -657,13 +657,17 @@ impl Assembly {
             .flat_map(|t| std::iter::repeat_n(t.start, t.size))
             .collect();
         let scratch = plan.scratch();
-        Ok(System {
+        let system = System {
             def: self,
             plan,
             scratch,
             inputs,
             time_cap: None,
-        })
+        };
+        match system.singular_loops(0.0) {
+            errs if errs.is_empty() => Ok(system),
+            errs => Err(errs),
+        }
     }
 
     /// Re-resolves every stored connection (after a block changed its ports).
@@ -1456,6 +1460,88 @@ impl System {
             }
         }
         y
+    }
+
+    /// Algebraic loops whose equations are singular at the start values (at time `t`,
+    /// start inputs): the tear Jacobian `I − ∂v/∂z` has no full rank, i.e. a loop gain of
+    /// exactly 1, so the loop has no unique solution. One error per such loop.
+    pub fn singular_loops(&self, t: f64) -> Vec<AssemblyError> {
+        let nt = self.plan.n_tears();
+        if nt == 0 || nt > 400 {
+            return Vec::new();
+        }
+        let t = self.block_time(t);
+        let ns = self.plan.n_states;
+        let mut y = self.initial_values_at(t);
+        let mut s = self.plan.scratch();
+        let n = ns + nt;
+        let (mut f, mut f2) = (vec![0.0; n], vec![0.0; n]);
+        let inst = &self.def.instances;
+        self.plan.rhs(inst, &self.inputs, t, &y, &mut f, &mut s);
+        let mut jac = vec![0.0; nt * nt];
+        for j in 0..nt {
+            let h = 1e-7 * (1.0 + y[ns + j].abs());
+            let save = y[ns + j];
+            y[ns + j] = save + h;
+            self.plan.rhs(inst, &self.inputs, t, &y, &mut f2, &mut s);
+            y[ns + j] = save;
+            for i in 0..nt {
+                jac[i * nt + j] = (f2[ns + i] - f[ns + i]) / h;
+            }
+        }
+        if !jac.iter().all(|v| v.is_finite()) {
+            return Vec::new();
+        }
+        // elimination with a relative pivot threshold; record dependent columns
+        let scale = jac.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1.0);
+        let mut singular_cols = Vec::new();
+        let mut row_used = vec![false; nt];
+        for c in 0..nt {
+            let p = (0..nt)
+                .filter(|&r| !row_used[r])
+                .max_by(|&a, &b| jac[a * nt + c].abs().total_cmp(&jac[b * nt + c].abs()));
+            let Some(p) = p.filter(|&p| jac[p * nt + c].abs() > 1e-9 * scale) else {
+                singular_cols.push(c);
+                continue;
+            };
+            row_used[p] = true;
+            for r in 0..nt {
+                if r != p {
+                    let m = jac[r * nt + c] / jac[p * nt + c];
+                    if m != 0.0 {
+                        for k in c..nt {
+                            jac[r * nt + k] -= m * jac[p * nt + k];
+                        }
+                    }
+                }
+            }
+        }
+        let mut out: Vec<AssemblyError> = Vec::new();
+        for c in singular_cols {
+            let slot = self.plan.tear_src[c];
+            let owner = self
+                .plan
+                .blocks
+                .iter()
+                .position(|bp| slot >= bp.y_slot && slot < bp.y_slot + bp.ny)
+                .map(|j| self.def.instances[j].name.clone());
+            let members = owner
+                .and_then(|o| self.plan.loops.iter().find(|l| l.contains(&o)).cloned())
+                .unwrap_or_else(|| vec![self.plan.unknown_names[ns + c].clone()]);
+            let e = AssemblyError::UnsolvableLoop {
+                members,
+                reason: format!(
+                    "its equations are singular at the start values: `{}` does not determine \
+                     itself around the loop (a loop gain of exactly 1, e.g. a gain of -1 in \
+                     negative feedback), so the loop has no unique solution",
+                    self.plan.unknown_names[ns + c]
+                ),
+            };
+            if !out.contains(&e) {
+                out.push(e);
+            }
+        }
+        out
     }
 
     /// Top-level inputs, one per scalar element.

@@ -219,9 +219,9 @@ fn size_and_unit_mismatches_are_refused() {
         "cannot connect `len.y` to `time.u`: units differ, length (m) vs time (s)"
     );
     // same dimension written differently, and unspecified units, are accepted
-    asm.connect(PortRef::new("volt", "y"), PortRef::new("volt", "u"))
-        .err()
-        .map(|e| panic!("{e}"));
+    if let Err(e) = asm.connect(PortRef::new("volt", "y"), PortRef::new("volt", "u")) {
+        panic!("{e}");
+    }
     asm.connect(PortRef::new("g", "y"), PortRef::new("len", "u"))
         .unwrap();
 }
@@ -380,6 +380,27 @@ fn algebraic_loop_is_torn_and_solved() {
     assert!((sim.outputs()[0] + k / (1.0 + k)).abs() < 1e-10);
     sim.advance_to(1.0).unwrap();
     assert!((sim.outputs()[0] + k / (1.0 + k)).abs() < 1e-10);
+}
+
+#[test]
+fn singular_algebraic_loop_is_reported_as_unsolvable() {
+    let errs = unity_feedback(-1.0).build().err().unwrap();
+    assert_eq!(errs.len(), 1, "{errs:?}");
+    match &errs[0] {
+        AssemblyError::UnsolvableLoop { members, .. } => {
+            assert_eq!(members, &vec!["fb".to_string(), "gain".to_string()])
+        }
+        e => panic!("{e}"),
+    }
+    let text = errs[0].to_string();
+    assert!(
+        text.starts_with(
+            "the algebraic loop through `fb`, `gain` cannot be solved: its equations are singular"
+        ),
+        "{text}"
+    );
+    // a gain close to -1 is merely ill-conditioned, and still solved
+    assert!(unity_feedback(-0.999).build().is_ok());
 }
 
 #[test]
