@@ -270,6 +270,33 @@ impl fmt::Display for AssemblyError {
 
 impl std::error::Error for AssemblyError {}
 
+impl AssemblyError {
+    /// The nearest valid name, where the error is about an unknown name (block type,
+    /// instance, port or parameter).
+    pub fn suggestion(&self) -> Option<String> {
+        match self {
+            AssemblyError::UnknownInstance { suggestion, .. }
+            | AssemblyError::UnknownPort { suggestion, .. }
+            | AssemblyError::UnknownBlockType { suggestion, .. } => suggestion.clone(),
+            AssemblyError::Parameter { message, .. } => message
+                .split_once("did you mean `")
+                .and_then(|(_, r)| r.split_once('`'))
+                .map(|(s, _)| s.to_string()),
+            _ => None,
+        }
+    }
+
+    /// The message without its "; did you mean `…`?" tail, for diagnostics that show the
+    /// suggestion separately (see [`AssemblyError::suggestion`]).
+    pub fn headline(&self) -> String {
+        let full = self.to_string();
+        match full.find("; did you mean `") {
+            Some(i) if self.suggestion().is_some() => full[..i].to_string(),
+            _ => full,
+        }
+    }
+}
+
 /// A top-level parameter as listed by [`System::parameters`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct ParamInfo {

@@ -242,6 +242,8 @@ fn names_ports_and_directions_are_checked_with_suggestions() {
         .connect(PortRef::new("lag", "yy"), PortRef::new("gain", "u"))
         .unwrap_err();
     assert_eq!(e.to_string(), "`lag` has no port `yy`; did you mean `y`?");
+    assert_eq!(e.headline(), "`lag` has no port `yy`");
+    assert_eq!(e.suggestion().as_deref(), Some("y"));
     let e = asm
         .connect(PortRef::new("lag", "y"), PortRef::new("gain", "y"))
         .unwrap_err();
@@ -283,6 +285,15 @@ fn every_error_is_reported_not_just_the_first() {
     assert!(text.contains(
         &"parameter `umin` of block `lim`: unknown parameter; did you mean `uMin`?".to_string()
     ));
+    let unknown = errs
+        .iter()
+        .find(|e| e.to_string().contains("umin"))
+        .unwrap();
+    assert_eq!(unknown.suggestion().as_deref(), Some("uMin"));
+    assert_eq!(
+        unknown.headline(),
+        "parameter `umin` of block `lim`: unknown parameter"
+    );
     assert!(text.contains(
         &"parameter `uMax` of block `lim`: value NaN is not a finite number".to_string()
     ));
