@@ -918,3 +918,19 @@ fn time_events_are_hit_exactly_with_left_and_right_values() {
         assert!((y - exact(*t)).abs() < 1e-8, "t = {t}: {y}");
     }
 }
+
+#[test]
+fn systems_and_simulations_can_move_to_worker_threads() {
+    fn is_send<T: Send>() {}
+    is_send::<System>();
+    is_send::<Simulation>();
+    is_send::<spindle_components::SimulationSnapshot>();
+    // and really run on one
+    let handle = std::thread::spawn(|| {
+        let sys = unity_feedback(1.0).build().unwrap();
+        let mut sim = Simulation::new(sys, 0.0, Options::default()).unwrap();
+        sim.advance_to(0.1).unwrap();
+        sim.outputs()[0]
+    });
+    assert!((handle.join().unwrap() - 1.0).abs() < 1e-9);
+}
