@@ -17,12 +17,15 @@ use crate::system::DaeSystem;
 const MAXCOR: usize = 4;
 const EPS_NEWT: f64 = 0.33;
 const RATEMAX: f64 = 0.9;
-/// Steps after which J is re-evaluated at the next refactorisation: an analytic J is
-/// re-evaluated at every rebuild of G, as IDA does (it is cheap next to the LU, and with
-/// it the step sequence reproduces IDA's on the test set); a finite-difference J costs
-/// one `f` per colour and is reused for up to 20 steps (as long as Newton converges).
+
+/// Steps after which J is re-evaluated at the next rebuild of G: 0, i.e. J is fresh at
+/// every rebuild, as in IDA. Reusing an old J across rebuilds (CVODE style, tried with 20
+/// and 50 steps) saved Jacobians but let the modified Newton accept poorly converged
+/// iterates on problems whose J changes quickly (transistor amplifier: 3–6× more
+/// error-test failures with finite-difference J), and it changed the step sequences on
+/// the test set for no gain in accuracy. G itself is still reused across steps.
 pub(crate) const MSBJ_ANALYTIC: usize = 0;
-pub(crate) const MSBJ_FD: usize = 20;
+pub(crate) const MSBJ_FD: usize = 0;
 /// Steps after which G is refactorised even if cj has not drifted.
 pub(crate) const MSBP: usize = 20;
 
