@@ -56,3 +56,155 @@ fn state_restored_into_a_fresh_instance_repeats_bit_for_bit() {
     assert_eq!(d, None, "{:?}", d.map(|i| (&first[i], &again[i])));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn solver_failure_is_a_discard_with_the_last_successful_time() {
+    let dir = scratch("runtime-discard");
+    let fmu = export(&dir, "osc", &["--builtin-test-model"]);
+    let f = Fmu::open(&fmu, &dir.join("osc")).unwrap();
+    let s = f.instantiate("osc1", false).unwrap();
+    s.setup_experiment(None, 0.0, None).unwrap();
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    let fail_at = f.vr("test.failAt").unwrap();
+    let x = f.vr("x").unwrap();
+    s.set_real(&[fail_at], &[0.05]).unwrap();
+    let mut t = 0.0;
+    for _ in 0..5 {
+        assert_eq!(s.do_step(t, 0.01).unwrap(), fmi2Status::fmi2OK);
+        t += 0.01;
+    }
+    let x_ok = s.get_real(&[x]).unwrap()[0];
+    assert_eq!(s.do_step_status(t, 0.01), fmi2Status::fmi2Discard);
+    let log = s.take_log();
+    assert!(
+        log.iter().any(|m| m.instance == "osc1"
+            && m.category == "logStatusError"
+            && m.status == fmi2Status::fmi2Discard
+            && m.message.contains("failAt")),
+        "{log:?}"
+    );
+    let lib = s.library();
+    let mut last = f64::NAN;
+    let mut terminated = 0;
+    // SAFETY: valid instance and out-pointers.
+    unsafe {
+        assert_eq!(
+            (lib.fmi2GetRealStatus)(s.component(), fmi2LastSuccessfulTime, &mut last),
+            fmi2Status::fmi2OK
+        );
+        assert_eq!(
+            (lib.fmi2GetBooleanStatus)(
+                s.component(),
+                spindle_fmi::types::fmi2Terminated,
+                &mut terminated
+            ),
+            fmi2Status::fmi2OK
+        );
+    }
+    assert!((last - 0.05).abs() < 1e-12, "{last}");
+    assert_eq!(terminated, 1);
+    // Values at the last successful time are still readable; stepping on is refused.
+    assert_eq!(s.get_real(&[x]).unwrap()[0], x_ok);
+    assert_eq!(s.do_step_status(last, 0.01), fmi2Status::fmi2Error);
+    s.terminate().unwrap();
+    // Reset gives a fresh, working instance.
+    s.reset().unwrap();
+    s.setup_experiment(None, 0.0, None).unwrap();
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    assert_eq!(s.do_step(0.0, 0.1).unwrap(), fmi2Status::fmi2OK);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn messages_are_passed_as_data_never_as_a_format() {
+    let dir = scratch("runtime-format");
+    let fmu = export(&dir, "osc", &["--builtin-test-model"]);
+    let f = Fmu::open(&fmu, &dir.join("osc")).unwrap();
+    let s = f.instantiate("%s%n%x instance", false).unwrap();
+    let cat = std::ffi::CString::new("%n%n%s%s").unwrap();
+    let cats = [cat.as_ptr()];
+    // SAFETY: valid instance and one category string.
+    let st = unsafe { (s.library().fmi2SetDebugLogging)(s.component(), 1, 1, cats.as_ptr()) };
+    assert_eq!(st, fmi2Status::fmi2Error);
+    let log = s.take_log();
+    // The importer's shim shows the message only when the format is exactly "%s".
+    assert!(
+        log.iter()
+            .any(|m| m.message.contains("\"%n%n%s%s\"") && m.instance == "%s%n%x instance"),
+        "{log:?}"
+    );
+    // Wrong-state call: logged with the instance name and category.
+    assert_eq!(s.do_step_status(0.0, 0.1), fmi2Status::fmi2Error);
+    let log = s.take_log();
+    assert!(
+        log.iter()
+            .any(|m| m.category == "logStatusError" && m.message.contains("Instantiated")),
+        "{log:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn instantiate_refuses_bad_arguments_without_crashing() {
+    let dir = scratch("runtime-refuse");
+    let fmu = export(&dir, "osc", &["--builtin-test-model"]);
+    let f = Fmu::open(&fmu, &dir.join("osc")).unwrap();
+    let lib = &f.library;
+    let name = std::ffi::CString::new("x").unwrap();
+    let guid = std::ffi::CString::new(f.description.guid.clone()).unwrap();
+    let bad_guid = std::ffi::CString::new("{not-this-one}").unwrap();
+    let uri = std::ffi::CString::new(f.resource_uri()).unwrap();
+    let nowhere = std::ffi::CString::new("file:///nonexistent/dir/resources").unwrap();
+    let cb = spindle_fmi::types::fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    use spindle_fmi::types::{fmi2CoSimulation, fmi2ModelExchange};
+    // SAFETY: valid strings and callbacks; NULL where the test says so.
+    unsafe {
+        let ok = (lib.fmi2Instantiate)(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!ok.is_null());
+        (lib.fmi2FreeInstance)(ok);
+        for (ty, g, u) in [
+            (fmi2ModelExchange, guid.as_ptr(), uri.as_ptr()),
+            (fmi2CoSimulation, bad_guid.as_ptr(), uri.as_ptr()),
+            (fmi2CoSimulation, guid.as_ptr(), nowhere.as_ptr()),
+            (fmi2CoSimulation, std::ptr::null(), uri.as_ptr()),
+            (fmi2CoSimulation, guid.as_ptr(), std::ptr::null()),
+        ] {
+            let c = (lib.fmi2Instantiate)(name.as_ptr(), ty, g, u, &cb, 0, 0);
+            assert!(c.is_null());
+        }
+        assert!((lib.fmi2Instantiate)(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            std::ptr::null(),
+            0,
+            0
+        )
+        .is_null());
+        // NULL components are refused, not dereferenced.
+        assert_eq!(
+            (lib.fmi2DoStep)(std::ptr::null_mut(), 0.0, 0.1, 1),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!((lib.fmi2Reset)(std::ptr::null_mut()), fmi2Status::fmi2Error);
+        (lib.fmi2FreeInstance)(std::ptr::null_mut());
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

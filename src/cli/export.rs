@@ -136,13 +136,8 @@ pub fn block_wrapper(class: &str) -> Result<(String, String), String> {
         .chars()
         .filter(|c| c.is_ascii_alphanumeric() || *c == '_')
         .collect();
-    let mut inst: String = {
-        let mut c = model_name.chars();
-        match c.next() {
-            Some(f) => f.to_ascii_lowercase().to_string() + c.as_str(),
-            None => "block".into(),
-        }
-    };
+    // "device under test": never a keyword, whatever the class is called.
+    let mut inst = String::from("dut");
     let port_names: Vec<&str> = block
         .inputs()
         .iter()

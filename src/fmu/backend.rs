@@ -52,12 +52,13 @@ pub trait Backend: Send {
     fn model_param(&self, index: usize, element: Option<usize>) -> Option<f64>;
     fn output(&mut self, i: usize) -> Result<f64, String>;
     fn state(&mut self, i: usize) -> Result<f64, String>;
-    /// Leaves initialisation: builds the integrator at `t0`.
-    fn start(&mut self, t0: f64, tolerance: Option<f64>) -> Result<(), String>;
+    /// Leaves initialisation: builds the integrator at `t0`; `stop` is the stop time
+    /// given to `fmi2SetupExperiment`, if any.
+    fn start(&mut self, t0: f64, tolerance: Option<f64>, stop: Option<f64>) -> Result<(), String>;
     fn advance_to(&mut self, t: f64) -> Result<(), StepError>;
     fn time(&self) -> f64;
     /// Everything needed to continue exactly from here, as bytes.
-    fn save(&self) -> Result<Vec<u8>, String>;
+    fn save(&mut self) -> Result<Vec<u8>, String>;
     fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
     /// One line of integrator statistics for `logSolver`.
     fn stats(&self) -> String;
@@ -72,7 +73,7 @@ pub type Factory = Box<dyn Fn() -> Result<Box<dyn Backend>, String> + Send>;
 enum Phase {
     /// Before `fmi2ExitInitializationMode`: the built system, not yet integrating.
     Pending(System),
-    Running(Simulation),
+    Running(Box<super::run::Run>),
     /// Temporarily moved out (only during a transition).
     Empty,
 }
@@ -175,7 +176,9 @@ impl SpindleBackend {
     fn y_now(&self) -> Vec<f64> {
         match &self.phase {
             Phase::Pending(s) => s.initial_values(),
-            Phase::Running(sim) => sim.unknowns().to_vec(),
+            Phase::Running(r) => (0..r.sim.unknowns().len())
+                .map(|i| r.state(i).unwrap_or(f64::NAN))
+                .collect(),
             Phase::Empty => Vec::new(),
         }
     }
@@ -194,7 +197,12 @@ impl Backend for SpindleBackend {
     fn set_input(&mut self, i: usize, v: f64) {
         match &mut self.phase {
             Phase::Pending(s) => s.set_input(i, v),
-            Phase::Running(sim) => sim.set_input(i, v),
+            Phase::Running(r) => {
+                // A failed materialisation leaves the integrator where it was; the input
+                // is applied there.
+                let _ = r.materialise();
+                r.sim.set_input(i, v);
+            }
             Phase::Empty => {}
         }
         if let Some(x) = self.view.inputs.get_mut(i) {
@@ -222,9 +230,12 @@ impl Backend for SpindleBackend {
             Phase::Pending(s) => s
                 .set_parameter(&path, value.clone(), running)
                 .map_err(|e| e.to_string())?,
-            Phase::Running(sim) => sim
-                .set_parameter(&path, value.clone())
-                .map_err(|e| e.to_string())?,
+            Phase::Running(r) => {
+                r.materialise()?;
+                r.sim
+                    .set_parameter(&path, value.clone())
+                    .map_err(|e| e.to_string())?
+            }
             Phase::Empty => return Err("internal: no model".into()),
         }
         if !running {
@@ -332,7 +343,7 @@ impl Backend for SpindleBackend {
                     s.eval_outputs(self.t0, &y, &mut out);
                     out
                 }
-                Phase::Running(sim) => sim.outputs(),
+                Phase::Running(r) => r.outputs(),
                 Phase::Empty => return Err("internal: no model".into()),
             };
             self.outputs = Some(out);
@@ -350,7 +361,7 @@ impl Backend for SpindleBackend {
             .ok_or_else(|| format!("no state {i}"))
     }
 
-    fn start(&mut self, t0: f64, tolerance: Option<f64>) -> Result<(), String> {
+    fn start(&mut self, t0: f64, tolerance: Option<f64>, stop: Option<f64>) -> Result<(), String> {
         let system = match std::mem::replace(&mut self.phase, Phase::Empty) {
             Phase::Pending(s) => s,
             other => {
@@ -361,45 +372,47 @@ impl Backend for SpindleBackend {
         let tol = tolerance.unwrap_or(self.view.experiment.tolerance);
         self.t0 = t0;
         let sim = Simulation::new(system, t0, solver_options(tol)).map_err(|e| e.to_string())?;
-        self.phase = Phase::Running(sim);
+        let outs: Vec<String> = self.view.outputs.iter().map(|v| v.name.clone()).collect();
+        let states: Vec<String> = self.view.states.iter().map(|v| v.0.name.clone()).collect();
+        let mut run = super::run::Run::new(sim, stop, &outs, &states);
+        run.speculation_enabled = std::env::var_os("SPINDLE_FMU_EXACT_STEPS").is_none();
+        self.phase = Phase::Running(Box::new(run));
         self.invalidate();
         Ok(())
     }
 
     fn advance_to(&mut self, t: f64) -> Result<(), StepError> {
-        let Phase::Running(sim) = &mut self.phase else {
+        let Phase::Running(r) = &mut self.phase else {
             return Err(StepError::Error("the model is not initialised".into()));
         };
         self.outputs = None;
-        sim.advance_to(t).map_err(|e| StepError::Discard {
-            message: e.to_string(),
-            last_time: sim.t(),
-        })
+        r.advance_to(t)
+            .map_err(|(message, last_time)| StepError::Discard { message, last_time })
     }
 
     fn time(&self) -> f64 {
         match &self.phase {
-            Phase::Running(sim) => sim.t(),
+            Phase::Running(r) => r.t_comm,
             _ => self.t0,
         }
     }
 
-    fn save(&self) -> Result<Vec<u8>, String> {
-        match &self.phase {
-            Phase::Running(sim) => super::bytes::to_bytes(&sim.snapshot())
-                .map_err(|e| format!("cannot encode the state: {e}")),
+    fn save(&mut self) -> Result<Vec<u8>, String> {
+        match &mut self.phase {
+            Phase::Running(r) => {
+                self.outputs = None;
+                r.save()
+            }
             _ => Err("the model is not initialised".into()),
         }
     }
 
     fn load(&mut self, bytes: &[u8]) -> Result<(), String> {
-        let snap: spindle_components::simulation::SimulationSnapshot =
-            super::bytes::from_bytes(bytes)
-                .map_err(|e| format!("the state cannot be decoded: {e}"))?;
-        let Phase::Running(sim) = &mut self.phase else {
+        let Phase::Running(r) = &mut self.phase else {
             return Err("the model is not initialised".into());
         };
-        sim.restore(&snap).map_err(|e| e.to_string())?;
+        let snap = r.load(bytes)?;
+        let sim = &r.sim;
         // Parameter and input values travel with the snapshot: refresh the view.
         for (k, v) in snap.inputs.iter().enumerate() {
             if let Some(x) = self.view.inputs.get_mut(k) {
@@ -413,7 +426,15 @@ impl Backend for SpindleBackend {
 
     fn stats(&self) -> String {
         match &self.phase {
-            Phase::Running(sim) => format!("{:?}", sim.stats()),
+            Phase::Running(r) => format!(
+                "{:?}{}",
+                r.sim.stats(),
+                if r.speculating() {
+                    " (speculating: results from the free-running integration)"
+                } else {
+                    ""
+                }
+            ),
             _ => "not started".into(),
         }
     }
@@ -634,7 +655,12 @@ impl Backend for Oscillator {
     fn state(&mut self, i: usize) -> Result<f64, String> {
         self.output(i)
     }
-    fn start(&mut self, t0: f64, _tolerance: Option<f64>) -> Result<(), String> {
+    fn start(
+        &mut self,
+        t0: f64,
+        _tolerance: Option<f64>,
+        _stop: Option<f64>,
+    ) -> Result<(), String> {
         self.t = t0;
         self.x = self.x0;
         self.started = true;
@@ -662,7 +688,7 @@ impl Backend for Oscillator {
     fn time(&self) -> f64 {
         self.t
     }
-    fn save(&self) -> Result<Vec<u8>, String> {
+    fn save(&mut self) -> Result<Vec<u8>, String> {
         super::bytes::to_bytes(self).map_err(|e| e.to_string())
     }
     fn load(&mut self, bytes: &[u8]) -> Result<(), String> {

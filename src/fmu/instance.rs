@@ -312,7 +312,10 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Res {
         self.require("fmi2ExitInitializationMode", &[Mode::InitializationMode])?;
-        if let Err(e) = self.backend.start(self.start_time, self.tolerance) {
+        if let Err(e) = self
+            .backend
+            .start(self.start_time, self.tolerance, self.stop_time)
+        {
             self.mode = Mode::Error;
             return Err(self.fail(&format!("initialisation failed: {e}")));
         }

@@ -17,6 +17,7 @@ pub mod ffi;
 pub mod instance;
 pub mod layout;
 pub mod manifest;
+pub mod run;
 pub mod runtime;
 
 #[cfg(test)]

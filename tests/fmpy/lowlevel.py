@@ -71,8 +71,8 @@ def slave(name, unzip=UNZIP):
     return s
 
 
-def start(s, params=None, inputs=None):
-    s.setupExperiment(startTime=0.0)
+def start(s, params=None, inputs=None, stop=None):
+    s.setupExperiment(startTime=0.0, stopTime=stop)
     s.enterInitializationMode()
     for k, v in (params or {}).items():
         s.setReal([VR[k]], [v])
@@ -245,6 +245,42 @@ def body():
     n1 = len(LOG)
     run(d, 3, 3 * STEP)
     check("no debug messages when logging is off", len(LOG) == n1, LOG[n1:])
+
+    # 9. With a stop time the FMU may integrate ahead (speculate) while the master only
+    #    steps; every interaction falls back to exact stops. The outputs must agree with
+    #    exact stepping to the integration tolerance, and every run must be repeatable.
+    def scenario(name, stop):
+        q = slave(name)
+        q.setDebugLogging(True, ["logSolver"])
+        start(q, stop=stop)
+        t, r1 = run(q, 60)
+        q.setReal([VR["command"]], [-0.5])
+        t, r2 = run(q, 60, t)
+        st = q.getFMUstate()
+        blob = q.serializeFMUstate(st)
+        q.freeFMUstate(st)
+        t2, r3 = run(q, 80, t)
+        q.doStep(t2, 0.035)
+        r4 = q.getReal(OUT)
+        st = q.deSerializeFMUstate(blob)
+        q.setFMUstate(st)
+        q.freeFMUstate(st)
+        _, r3b = run(q, 80, t)
+        q.freeInstance()
+        return r1 + r2 + r3 + [r4], r3b
+
+    exact, exact_again = scenario("exact", None)
+    spec, spec_again = scenario("ahead", 4.0)
+    spec2, _ = scenario("ahead2", 4.0)
+    scale = max(abs(x) for row in exact for x in row)
+    err = max(abs(p - q) for r1, r2 in zip(exact, spec) for p, q in zip(r1, r2)) / scale
+    ahead = [m for m in LOG if m[0] == "ahead" and "speculating" in m[3]]
+    exact_ahead = [m for m in LOG if m[0] == "exact" and "speculating" in m[3]]
+    check("with a stop time the FMU steps ahead, without one it does not", len(ahead) >= 50 and not exact_ahead, f"{len(ahead)} {len(exact_ahead)}")
+    check("stepping ahead agrees with exact stops", err < 1e-5, f"rel diff {err:.3g}")
+    check("stepping ahead is repeatable (bitwise)", bits(sum(spec, [])) == bits(sum(spec2, [])), "")
+    check("state restore while stepping ahead repeats bit for bit", bits(sum(spec[120:200], [])) == bits(sum(spec_again, [])), "")
+    check("input change while stepping ahead takes effect", bits(sum(spec[60:120], [])) != bits(sum(ra[60:120], [])), "")
 
     for x in [a, b, solo, s, other, u, w, e, sp, p, d]:
         x.freeInstance()

@@ -1,10 +1,12 @@
 """Validate an FMU with fmpy and simulate it over its default experiment.
 
-usage: simulate.py FMU OUT_CSV [NAME=VALUE ...]
+usage: simulate.py FMU OUT_CSV [--interval=DT] [NAME=VALUE ...]
 
-Writes the recorded outputs (every output variable, at fmpy's default output grid,
-which is the DefaultExperiment stepSize) to OUT_CSV with full precision, and prints one
-JSON line: {"problems": [...], "rows": N, "columns": [...], "seconds": wall time}.
+Simulates from the DefaultExperiment's startTime to its stopTime with one fmi2DoStep per
+communication step DT (default: the DefaultExperiment stepSize; fmpy would otherwise
+widen it to keep at most 1000 steps), writes every output at every communication point
+to OUT_CSV with full precision, and prints one JSON line:
+{"problems": [...], "rows": N, "columns": [...], "seconds": wall time of simulate_fmu}.
 """
 import json
 import sys
@@ -17,12 +19,19 @@ from fmpy.validation import validate_fmu
 def main():
     fmu, out = sys.argv[1], sys.argv[2]
     start_values = {}
+    interval = None
     for a in sys.argv[3:]:
         k, v = a.split("=", 1)
-        start_values[k] = float(v)
+        if k == "--interval":
+            interval = float(v)
+        else:
+            start_values[k] = float(v)
     problems = validate_fmu(fmu)
+    md = fmpy.read_model_description(fmu)
+    if interval is None:
+        interval = float(md.defaultExperiment.stepSize)
     t0 = time.perf_counter()
-    result = fmpy.simulate_fmu(fmu, start_values=start_values)
+    result = fmpy.simulate_fmu(fmu, start_values=start_values, output_interval=interval)
     seconds = time.perf_counter() - t0
     names = list(result.dtype.names)
     with open(out, "w") as f:

@@ -138,12 +138,17 @@ pub fn fmpy_python() -> PathBuf {
 
 /// Runs `tests/fmpy/<script>` with the venv's Python.
 pub fn run_fmpy(script: &str, args: &[&str]) -> Output {
+    run_fmpy_env(script, args, &[])
+}
+
+/// Runs `tests/fmpy/<script>` with extra environment variables.
+pub fn run_fmpy_env(script: &str, args: &[&str], env: &[(&str, &str)]) -> Output {
     let py = fmpy_python();
     let path = Path::new(WORKSPACE).join("tests").join("fmpy").join(script);
-    Command::new(py)
-        .arg(path)
-        .args(args)
-        .current_dir(WORKSPACE)
-        .output()
-        .expect("run python")
+    let mut c = Command::new(py);
+    c.arg(path).args(args).current_dir(WORKSPACE);
+    for (k, v) in env {
+        c.env(k, v);
+    }
+    c.output().expect("run python")
 }

@@ -1,0 +1,151 @@
+//! `spindle export` options and refusals (no Python needed).
+
+mod fmu_common;
+
+use fmu_common::*;
+use spindle_fmi::description::{Causality, Variability, VariableType};
+use spindle_fmi::ModelDescription;
+
+fn description(fmu: &std::path::Path) -> ModelDescription {
+    let xml = spindle_fmi::archive::read_entry(fmu, "modelDescription.xml").unwrap();
+    ModelDescription::from_xml(std::str::from_utf8(&xml).unwrap()).unwrap()
+}
+
+fn start(md: &ModelDescription, name: &str) -> f64 {
+    match &md.variable(name).unwrap_or_else(|| panic!("no {name}")).ty {
+        VariableType::Real { start: Some(s), .. } => *s,
+        other => panic!("{name}: {other:?}"),
+    }
+}
+
+#[test]
+fn description_lists_interface_parameters_and_states_correctly() {
+    let dir = scratch("export-md");
+    let rig = model("tests/models/fmu_test_rig.mo");
+    let md = description(&export(&dir, "rig", &[&rig]));
+    assert_eq!(md.check(), Vec::<String>::new());
+    assert_eq!(md.fmi_version, "2.0");
+    assert_eq!(md.variable_naming_convention, "structured");
+    let cs = md.co_simulation.as_ref().unwrap();
+    assert!(
+        cs.can_handle_variable_communication_step_size
+            && cs.can_get_and_set_fmu_state
+            && cs.can_serialize_fmu_state
+    );
+    assert!(
+        !cs.can_interpolate_inputs
+            && !cs.provides_directional_derivative
+            && !cs.can_be_instantiated_only_once_per_process
+    );
+    let de = md.default_experiment.as_ref().unwrap();
+    assert_eq!(
+        (de.start_time, de.stop_time, de.step_size, de.tolerance),
+        (Some(0.0), Some(4.0), Some(0.01), Some(1e-8))
+    );
+    let by = |c| {
+        md.variables
+            .iter()
+            .filter(|v| v.causality == c)
+            .map(|v| v.name.as_str())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(by(Causality::Input), ["command", "bias"]);
+    assert_eq!(by(Causality::Output), ["x", "v", "xf"]);
+    assert_eq!(start(&md, "command"), 1.5);
+    // A model parameter is fixed (changing it re-elaborates the model); block
+    // parameters carry the library's tunability, with their values as start.
+    assert_eq!(md.variable("m").unwrap().variability, Variability::Fixed);
+    assert_eq!(
+        md.variable("springDamper.k1").unwrap().variability,
+        Variability::Tunable
+    );
+    assert_eq!(start(&md, "springDamper.k1"), 8.0);
+    assert_eq!(start(&md, "position.y_start"), 0.1);
+    assert!(md.variable("filter.w").is_some());
+    // States as locals, calculated; InitialUnknowns = the outputs, in index order.
+    assert!(by(Causality::Local).len() >= 4);
+    let outs: Vec<usize> = ["x", "v", "xf"]
+        .iter()
+        .map(|n| md.index_of(n).unwrap())
+        .collect();
+    assert_eq!(
+        md.initial_unknowns
+            .iter()
+            .map(|u| u.index)
+            .collect::<Vec<_>>(),
+        outs
+    );
+    assert_eq!(md.outputs.iter().map(|u| u.index).collect::<Vec<_>>(), outs);
+    // Every unit used is defined.
+    let sensor = description(&export(&dir, "sensor", &["--block", "Sensors.EddyCurrent"]));
+    assert_eq!(sensor.check(), Vec::<String>::new());
+    let v = sensor
+        .unit_definitions
+        .iter()
+        .find(|u| u.name == "V")
+        .expect("unit V defined");
+    assert_eq!(v.base, [1, 2, -3, -1, 0, 0, 0, 0]);
+    assert!(sensor.unit_definitions.iter().any(|u| u.name == "V/m"));
+    let doc = String::from_utf8(
+        spindle_fmi::archive::read_entry(&dir.join("sensor.fmu"), "documentation/index.html")
+            .unwrap(),
+    )
+    .unwrap();
+    assert!(doc.contains("dut.gain") && doc.contains("V/m") && doc.contains("sensitivity"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn overrides_and_interface_change_the_fmu_and_its_guid() {
+    let dir = scratch("export-opts");
+    let rig = model("tests/models/fmu_test_rig.mo");
+    let plain = description(&export(&dir, "a", &[&rig]));
+    let again = description(&export(&dir, "b", &[&rig]));
+    assert_eq!(plain.guid, again.guid, "same model, same GUID");
+    let heavy = description(&export(&dir, "c", &[&rig, "-p", "m=2*2"]));
+    assert_ne!(heavy.guid, plain.guid);
+    assert_eq!(start(&heavy, "m"), 4.0);
+    assert_eq!(start(&heavy, "invMass.k"), 0.25);
+    let io = description(&export(&dir, "d", &[&rig, "--interface", "inputs,outputs"]));
+    assert_ne!(io.guid, plain.guid);
+    assert_eq!(io.check(), Vec::<String>::new());
+    assert!(io
+        .variables
+        .iter()
+        .all(|v| matches!(v.causality, Causality::Input | Causality::Output)));
+    assert_eq!(io.variables.len(), 5);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_refuses_bad_requests_with_a_reason() {
+    let dir = scratch("export-bad");
+    let out = dir.join("x.fmu");
+    let out = out.to_str().unwrap();
+    let rig = model("tests/models/fmu_test_rig.mo");
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &["export", &rig, "-o", out, "--interface", "inputs,outptus"],
+            "did you mean `outputs`",
+        ),
+        (
+            &["export", "--block", "Sensors.EddyCurent", "-o", out],
+            "did you mean `Sensors.EddyCurrent`",
+        ),
+        (&["export", &rig, "-o", "x.zip"], "must end in .fmu"),
+        (&["export", "no/such/model.mo", "-o", out], "no such file"),
+        (&["export", &rig, "-o", out, "-p", "nonsense"], "name=value"),
+    ];
+    for (args, want) in cases {
+        let o = spindle(args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{args:?} succeeded");
+        assert!(err.contains(want), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    assert!(
+        !dir.join("x.fmu").exists(),
+        "a failed export left a file behind"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,261 @@
+//! FMUs exported by `spindle export`, run by fmpy (installed with pip into
+//! `target/fmpy-venv` when missing): validation, results equal to `spindle simulate`,
+//! the low-level API (instances, reset, FMU states, step sizes, refused calls, a resource
+//! path with a space), and a single library block exported on its own.
+
+mod fmu_common;
+
+use std::path::Path;
+
+use fmu_common::*;
+
+/// Largest |fmu − native| / max|native| over the named columns (rows matched by time).
+fn max_relative_difference(fmu_csv: &Path, native_csv: &Path, columns: &[&str]) -> f64 {
+    let (fh, frows) = read_csv(fmu_csv);
+    let (nh, nrows) = read_csv(native_csv);
+    // At an event `spindle simulate` writes the values just before and just after it at
+    // the same time; a communication point there sees the values after it.
+    let nt0 = nh.iter().position(|h| h == "time").unwrap();
+    let mut nrows_dedup: Vec<Vec<f64>> = Vec::with_capacity(nrows.len());
+    for r in nrows {
+        if nrows_dedup.last().is_some_and(|l| l[nt0] == r[nt0]) {
+            nrows_dedup.pop();
+        }
+        nrows_dedup.push(r);
+    }
+    let nrows = nrows_dedup;
+    assert_eq!(
+        frows.len(),
+        nrows.len(),
+        "row counts differ: fmpy {} vs native {}",
+        frows.len(),
+        nrows.len()
+    );
+    let ft = fh.iter().position(|h| h == "time").unwrap();
+    let nt = nh.iter().position(|h| h == "time").unwrap();
+    for (a, b) in frows.iter().zip(&nrows) {
+        assert!(
+            (a[ft] - b[nt]).abs() <= 1e-12 * b[nt].abs().max(1.0),
+            "time grids differ: {} vs {}",
+            a[ft],
+            b[nt]
+        );
+    }
+    let mut worst: f64 = 0.0;
+    for c in columns {
+        let fi = fh
+            .iter()
+            .position(|h| h == c)
+            .unwrap_or_else(|| panic!("fmpy result lacks {c}: {fh:?}"));
+        let ni = nh
+            .iter()
+            .position(|h| h == c)
+            .unwrap_or_else(|| panic!("native result lacks {c}: {nh:?}"));
+        let scale = nrows.iter().map(|r| r[ni].abs()).fold(0.0, f64::max);
+        assert!(scale > 0.0, "{c} is identically zero: a useless comparison");
+        let d = frows
+            .iter()
+            .zip(&nrows)
+            .map(|(a, b)| (a[fi] - b[ni]).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(d / scale);
+    }
+    worst
+}
+
+fn simulate_with_fmpy(fmu: &Path, out: &Path, starts: &[&str]) -> serde_json::Value {
+    simulate_with_fmpy_env(fmu, out, starts, &[])
+}
+
+fn simulate_with_fmpy_env(
+    fmu: &Path,
+    out: &Path,
+    starts: &[&str],
+    env: &[(&str, &str)],
+) -> serde_json::Value {
+    let mut args = vec![fmu.to_str().unwrap(), out.to_str().unwrap()];
+    args.extend_from_slice(starts);
+    let o = run_fmpy_env("simulate.py", &args, env);
+    assert!(
+        o.status.success(),
+        "fmpy simulate failed:\n{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout
+        .lines()
+        .last()
+        .expect("simulate.py prints a JSON line");
+    let v: serde_json::Value = serde_json::from_str(line).unwrap();
+    assert_eq!(
+        v["problems"],
+        serde_json::json!([]),
+        "fmpy.validate_fmu found problems: {}",
+        v["problems"]
+    );
+    v
+}
+
+fn matches_native(model_rel: &str, name: &str, columns: &[&str]) -> f64 {
+    let dir = scratch(&format!("fmpy-{name}"));
+    let fmu = export(&dir, name, &[&model(model_rel)]);
+    let fcsv = dir.join("fmpy.csv");
+    simulate_with_fmpy(&fmu, &fcsv, &[]);
+    let ncsv = dir.join("native.csv");
+    spindle_ok(&[
+        "simulate",
+        &model(model_rel),
+        "--out",
+        ncsv.to_str().unwrap(),
+    ]);
+    let d = max_relative_difference(&fcsv, &ncsv, columns);
+    let _ = std::fs::remove_dir_all(&dir);
+    d
+}
+
+#[test]
+fn test_rig_fmu_is_valid_and_matches_spindle_simulate() {
+    // Inputs at their start values, outputs, states, a limiter with events.
+    // fmpy gives the FMU its stop time and steps on the grid t0 + k·h without touching
+    // anything: the FMU then integrates freely like `spindle simulate` (see
+    // src/fmu/run.rs) and the results are the native ones bit for bit — far inside the
+    // required 1e-6.
+    let d = matches_native("tests/models/fmu_test_rig.mo", "rig", &["x", "v", "xf"]);
+    assert_eq!(d, 0.0, "FMU vs native: max relative difference {d:e}");
+}
+
+#[test]
+fn exact_stops_at_every_communication_point_match_native_to_1e_6() {
+    // With SPINDLE_FMU_EXACT_STEPS set the runtime never integrates ahead: every
+    // fmi2DoStep ends with an exact stop at t + h, the semantics any master gets as soon
+    // as it interacts. That differs from the free-running native integration only by the
+    // integration error (Tolerance = 1e-8 in this model).
+    let dir = scratch("fmpy-exact");
+    let m = model("tests/models/fmu_test_rig.mo");
+    let fmu = export(&dir, "rig", &[&m]);
+    let fcsv = dir.join("fmpy.csv");
+    simulate_with_fmpy_env(&fmu, &fcsv, &[], &[("SPINDLE_FMU_EXACT_STEPS", "1")]);
+    let ncsv = dir.join("native.csv");
+    spindle_ok(&["simulate", &m, "--out", ncsv.to_str().unwrap()]);
+    let d = max_relative_difference(&fcsv, &ncsv, &["x", "v", "xf"]);
+    assert!(
+        d <= 1e-6,
+        "exact stops vs native: max relative difference {d:e}"
+    );
+    assert!(
+        d > 0.0,
+        "exact stops should not be the free-running result: was the variable ignored?"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn shipped_models_run_in_fmpy_like_natively() {
+    let mut ran = 0;
+    for m in ["models/mass_spring_damper.mo", "models/amb_rig.mo"] {
+        if !Path::new(&model(m)).exists() {
+            continue;
+        }
+        let dir = scratch("outputs");
+        let fmu = export(&dir, "probe", &[&model(m)]);
+        let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+        let md =
+            spindle_fmi::ModelDescription::from_xml(std::str::from_utf8(&xml).unwrap()).unwrap();
+        let _ = std::fs::remove_dir_all(&dir);
+        let cols: Vec<String> = md
+            .variables
+            .iter()
+            .filter(|v| v.causality == spindle_fmi::description::Causality::Output)
+            .map(|v| v.name.clone())
+            .collect();
+        assert!(!cols.is_empty(), "{m} has no outputs");
+        let refs: Vec<&str> = cols.iter().map(String::as_str).collect();
+        let name = Path::new(m).file_stem().unwrap().to_str().unwrap();
+        let d = matches_native(m, name, &refs);
+        assert_eq!(d, 0.0, "{m}: FMU vs native max relative difference {d:e}");
+        ran += 1;
+    }
+    assert!(ran >= 1, "no shipped model found to export");
+}
+
+#[test]
+fn low_level_api_through_fmpy() {
+    let dir = scratch("fmpy-lowlevel");
+    let fmu = export(&dir, "rig", &[&model("tests/models/fmu_test_rig.mo")]);
+    let work = dir.join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let o = run_fmpy(
+        "lowlevel.py",
+        &[fmu.to_str().unwrap(), work.to_str().unwrap()],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "the Python process died (status {:?}):\n{stdout}\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let line = stdout
+        .lines()
+        .last()
+        .expect("lowlevel.py prints a JSON line");
+    let results: Vec<serde_json::Value> = serde_json::from_str(line).unwrap();
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| r["ok"] != serde_json::Value::Bool(true))
+        .map(|r| format!("{}: {}", r["check"], r["detail"]))
+        .collect();
+    assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
+    for want in [
+        "two instances differ",
+        "interleaved b equals b alone (bitwise)",
+        "reset and rerun identical (bitwise)",
+        "state restore repeats steps bit for bit",
+        "state moves between instances bit for bit",
+        "variable step sizes reach the same state",
+        "doStep before exitInitializationMode",
+        "set fixed parameter after initialization",
+        "unknown value reference (get)",
+        "step size zero",
+        "negative step size",
+        "communication point is not the current time",
+        "resource path with a space",
+        "script ran to the end",
+    ] {
+        assert!(
+            results.iter().any(|r| r["check"] == want),
+            "check {want:?} did not run"
+        );
+    }
+    // Nothing but the JSON line reaches stdout: the FMU prints nothing.
+    assert_eq!(
+        stdout.trim().lines().count(),
+        1,
+        "unexpected stdout: {stdout}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn single_library_block_exports_validates_and_simulates() {
+    let dir = scratch("fmpy-block");
+    let fmu = export(&dir, "sensor", &["--block", "Sensors.EddyCurrent"]);
+    let csv = dir.join("sensor.csv");
+    // A constant displacement of 10 µm: after 1 s the first-order lag (3 kHz) has settled
+    // at gain·x with the default gain of 200 V/inch.
+    let v = simulate_with_fmpy(&fmu, &csv, &["u=1e-5"]);
+    assert_eq!(v["columns"], serde_json::json!(["time", "y"]));
+    let (_, rows) = read_csv(&csv);
+    let last = rows.last().unwrap();
+    let expect = 200.0 / 0.0254 * 1e-5;
+    assert!((last[0] - 1.0).abs() < 1e-12);
+    assert!(
+        (last[1] - expect).abs() <= 1e-9 * expect,
+        "y(1) = {} V, expected {expect} V",
+        last[1]
+    );
+    // The first sample is the initial output (0 V), not the settled value.
+    assert_eq!(rows[0][1], 0.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
