@@ -319,4 +319,73 @@ mod tests {
         );
         assert!((lo - trans).abs() < 0.05 * trans);
     }
+
+    #[test]
+    fn assembly_uncontrolled_rotor_diverges_at_the_predicted_rate() {
+        use crate::assembly::{Assembly, PortRef};
+        use crate::simulation::Simulation;
+        use std::collections::BTreeMap;
+        // Symmetric rotor on four identical bearing axes with zero control current: a
+        // displaced rotor follows y(t) = y0·cosh(λt), λ = √(Ks_total/m) = √(2·Ks/m).
+        let (l, ks, y0) = (0.09, 1.1e6, 1e-9);
+        let mut asm = Assembly::new();
+        let r: BTreeMap<String, ParamValue> = [("LmA", l), ("LmB", l), ("y0", y0)]
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), ParamValue::Real(v)))
+            .collect();
+        asm.add_from_library("rotor", "Rotors.RigidRotor4", r)
+            .unwrap();
+        let zero: BTreeMap<String, ParamValue> = [("k".to_string(), ParamValue::Real(0.0))]
+            .into_iter()
+            .collect();
+        asm.add_from_library("current", "Blocks.Sources.Constant", zero.clone())
+            .unwrap();
+        asm.add_from_library("speed", "Blocks.Sources.Constant", zero)
+            .unwrap();
+        asm.connect(PortRef::new("speed", "y"), PortRef::new("rotor", "omega"))
+            .unwrap();
+        for k in 0..4 {
+            let name = format!("bearing{k}");
+            let p: BTreeMap<String, ParamValue> = [("Ks".to_string(), ParamValue::Real(ks))]
+                .into_iter()
+                .collect();
+            asm.add_from_library(&name, "Bearings.MagneticBearing", p)
+                .unwrap();
+            asm.connect(PortRef::new("current", "y"), PortRef::new(&name, "i"))
+                .unwrap();
+            asm.connect(
+                PortRef::element("rotor", "bearingPosition", k),
+                PortRef::new(&name, "x"),
+            )
+            .unwrap();
+            asm.connect(
+                PortRef::new(&name, "f"),
+                PortRef::element("rotor", "fBearing", k),
+            )
+            .unwrap();
+        }
+        let sys = asm.build().unwrap();
+        let m = 19.6 * 0.453_592_37;
+        let lam = (2.0 * ks / m).sqrt();
+        let stop = 5.0 / lam;
+        let opts = spindle_solver::Options {
+            rtol: 1e-10,
+            atol: spindle_solver::Tolerance::Scalar(1e-20),
+            ..Default::default()
+        };
+        let mut sim = Simulation::new(sys, 0.0, opts).unwrap();
+        let out = sim.run(stop, stop / 50.0, None, None).unwrap();
+        for k in [10, 25, 50] {
+            let t = stop * k as f64 / 50.0;
+            let expect = y0 * (lam * t).cosh();
+            let got = out.at("rotor.y", t);
+            assert!(
+                (got - expect).abs() < 1e-6 * expect,
+                "t = {t}: {got} vs {expect}"
+            );
+        }
+        // The other coordinates stay at rest.
+        assert!(out.max_abs("rotor.z", 0.0, stop) < 1e-20);
+        assert!(out.max_abs("rotor.thetaZ", 0.0, stop) < 1e-18);
+    }
 }

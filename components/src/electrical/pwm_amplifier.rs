@@ -348,4 +348,40 @@ mod tests {
             check_feedthrough(b.as_ref(), 0.0, &[i], &[u]);
         }
     }
+
+    #[test]
+    fn test_bench_bandwidth_dc_gain_and_saturation_events() {
+        use crate::testbench::{Signal, TestBench};
+        let mut bench = TestBench::library(
+            "Electrical.PwmAmplifier",
+            &[("fBandwidth", 2000.0), ("kDC", 0.8)],
+        )
+        .unwrap();
+        let h = bench.frequency_response("u", "i", &[2000.0, 1e-3]).unwrap();
+        assert!((h[0].norm() - 0.8 / 2f64.sqrt()).abs() < 0.01 * 0.8 / 2f64.sqrt());
+        assert!((h[1].norm() - 0.8).abs() < 1e-9);
+        // Small step: exact first-order response with the DC gain.
+        bench
+            .input("u", Signal::step(0.0, 1.0))
+            .tolerance(1e-9, 1e-12);
+        let out = bench.run(0.005).unwrap();
+        assert!((out.last("i") - 0.8).abs() < 1e-8);
+        assert!(bench.events().iter().all(|e| e.fired.is_empty()));
+        // Large step: the bridge saturates at vMax (events on the way in and out of
+        // voltage saturation), and the current ends at the current limit iMax.
+        bench.input("u", Signal::step(1e-4, 40.0));
+        let out = bench.run(0.01).unwrap();
+        assert!((out.last("i") - 10.0).abs() < 1e-6, "{}", out.last("i"));
+        assert!(out.max_abs("v", 0.0, 0.01) <= 150.0 + 1e-9);
+        assert!((out.at("v", 1.2e-4) - 150.0).abs() < 1e-9);
+        assert!(bench.events().iter().any(|e| !e.fired.is_empty()));
+        // While saturated the current slews at (vMax − R·i)/L.
+        let (t1, t2) = (1.5e-4, 2.5e-4);
+        let slope = (out.at("i", t2) - out.at("i", t1)) / (t2 - t1);
+        let i_mid = out.at("i", 2e-4);
+        assert!(
+            (slope - (150.0 - i_mid) / 5e-3).abs() < 0.01 * slope,
+            "{slope}"
+        );
+    }
 }

@@ -333,4 +333,53 @@ mod tests {
         check_jacobian(b.as_ref(), 0.0, &[0.01], &[2e-5, 1.1], 1e-6);
         check_feedthrough(b.as_ref(), 0.0, &[0.01], &[2e-5, 1.1]);
     }
+
+    #[test]
+    fn test_bench_step_and_frequency_response() {
+        use crate::testbench::{Signal, TestBench};
+        let mut bench = TestBench::library("Sensors.EddyCurrent", &[("gain", 7874.0)]).unwrap();
+        bench
+            .input("u", Signal::step(0.0, 1e-5))
+            .tolerance(1e-9, 1e-12);
+        let tau = 1.0 / (2.0 * PI * 3000.0);
+        let out = bench.run(0.002).unwrap();
+        assert!((out.last("y") - 7874.0 * 1e-5).abs() < 1e-9);
+        let at_tau = out.at("y", tau);
+        // Linear interpolation between output samples (interval 4 µs) costs a little.
+        assert!((at_tau - 7874.0e-5 * (1.0 - (-1.0f64).exp())).abs() < 2e-3 * 7874.0e-5);
+        // −3 dB and −45° at the cutoff.
+        let h = bench.frequency_response("u", "y", &[3000.0, 30.0]).unwrap();
+        assert!((h[0].norm() - 7874.0 / 2f64.sqrt()).abs() < 1e-6 * 7874.0);
+        assert!((h[0].arg() + PI / 4.0).abs() < 1e-9);
+        assert!((h[1].norm() - 7874.0).abs() < 1e-3 * 7874.0);
+    }
+
+    #[test]
+    fn test_bench_runout_is_a_synchronous_sine_of_the_declared_size() {
+        use crate::testbench::{Signal, TestBench};
+        // 30,000 rpm, TIR 0.001 in: r = 0.0005 in; after the filter the amplitude is
+        // gain·r/√(1 + (Ω·τs)²) with the phase lag atan(Ω·τs).
+        let om = 30_000.0 * PI / 30.0;
+        let r = 0.0005 * 0.0254;
+        let mut bench = TestBench::library(
+            "Sensors.EddyCurrent",
+            &[("runout", r), ("runoutPhase", 0.3)],
+        )
+        .unwrap();
+        bench
+            .input("u", Signal::constant(0.0))
+            .input("phi", Signal::function(move |t| om * t))
+            .tolerance(1e-9, 1e-12)
+            .interval(1e-5);
+        let out = bench.run(0.01).unwrap();
+        let gain = 200.0 / 0.0254;
+        let wt = om / (2.0 * PI * 3000.0);
+        let amp = gain * r / (1.0 + wt * wt).sqrt();
+        let lag = wt.atan();
+        for k in 0..20 {
+            let t = 0.008 + k as f64 * 1e-4;
+            let expect = amp * (om * t + 0.3 - lag).cos();
+            assert!((out.at("y", t) - expect).abs() < 2e-3 * amp, "t = {t}");
+        }
+    }
 }
