@@ -236,6 +236,10 @@ fn main() {
         .unwrap_or(21usize)
         .max(1);
     let skip_diffsol = args.iter().any(|a| a == "--no-diffsol");
+    if args.iter().any(|a| a == "--crossover") {
+        crossover(reps);
+        return;
+    }
     let mut rows = Vec::new();
     let mut matched = Vec::new();
     let rtols = [1e-4, 1e-6, 1e-8];
@@ -397,6 +401,40 @@ fn print_row(r: &Row, json: bool) {
             r.lu,
             r.fevals,
             r.seconds * 1e3
+        );
+    }
+}
+
+/// Dense vs sparse LU on the Brusselator for growing sizes (where `Auto` should switch).
+fn crossover(reps: usize) {
+    for n in [10usize, 20, 30, 50, 100, 200] {
+        let y0: Vec<f64> = (0..2 * n)
+            .map(|k| {
+                let x = (k / 2 + 1) as f64 / (n + 1) as f64;
+                if k % 2 == 0 {
+                    1.0 + (2.0 * std::f64::consts::PI * x).sin()
+                } else {
+                    3.0
+                }
+            })
+            .collect();
+        let p = Problem {
+            name: "bruss",
+            t_end: 10.0,
+            y0,
+            y_ref: vec![1.0; 2 * n],
+            atol_scale: vec![1.0; 2 * n],
+        };
+        let (_, sd, td) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Dense);
+        let (_, ss, ts) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Sparse);
+        println!(
+            "unknowns {:4}: dense {:8.3} ms ({} LU), sparse {:8.3} ms ({} LU), sparse/dense {:.2}",
+            2 * n,
+            td * 1e3,
+            sd.lu_factorizations,
+            ts * 1e3,
+            ss.lu_factorizations,
+            ts / td
         );
     }
 }
