@@ -1,0 +1,139 @@
+//! End-to-end checks of the magnetic-bearing rig model `models/amb_rig.mo` built from the
+//! rig blocks (Rotors.RigidRotor4, Sensors.EddyCurrent, Electrical.PwmAmplifier,
+//! Bearings.MagneticBearing) and the signal library: every documented variant loads and
+//! runs, the closed loop levitates, and the nonlinear bearing law agrees with the
+//! linearised one for small motion. (Campbell and response numbers are tested with the
+//! analyses.)
+
+use std::path::{Path, PathBuf};
+
+use spindle::model::{load_file, Model, Override};
+use spindle_components::{Simulation, TimeSeries};
+use spindle_solver::Options;
+
+fn rig() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("models/amb_rig.mo")
+}
+
+fn load(overrides: &[(&str, &str)]) -> Model {
+    let ov: Vec<Override> = overrides
+        .iter()
+        .map(|(n, e)| Override {
+            name: n.to_string(),
+            expr: e.to_string(),
+        })
+        .collect();
+    match load_file(&rig(), &ov) {
+        Ok(m) => m,
+        Err(d) => panic!("{overrides:?}: {d}"),
+    }
+}
+
+fn simulate(model: Model, stop: f64, interval: f64) -> TimeSeries {
+    let options = Options {
+        rtol: model.experiment.tolerance,
+        ..Options::default()
+    };
+    let mut sim = Simulation::new(model.system, 0.0, options).expect("starts");
+    sim.run(stop, interval, None, None).expect("runs")
+}
+
+/// Half the peak-to-peak value of a column over `t0 ≤ t ≤ t1`.
+fn half_range(ts: &TimeSeries, name: &str, t0: f64, t1: f64) -> f64 {
+    let c = ts
+        .column(name)
+        .unwrap_or_else(|| panic!("no column {name}"));
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for (t, v) in ts.time.iter().zip(c) {
+        if *t >= t0 && *t <= t1 {
+            lo = lo.min(*v);
+            hi = hi.max(*v);
+        }
+    }
+    0.5 * (hi - lo)
+}
+
+#[test]
+fn the_rig_has_the_documented_interface() {
+    let m = load(&[]);
+    assert_eq!(m.name, "AmbRig");
+    let ins: Vec<&str> = m.system.inputs().iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(ins, ["omega"]);
+    // The spin-speed input starts at the `rpm` parameter.
+    assert!((m.system.input_values()[0] - 30_000.0 * std::f64::consts::PI / 30.0).abs() < 1e-9);
+    let outs: Vec<&str> = m.system.outputs().iter().map(|v| v.name.as_str()).collect();
+    for k in 1..=4 {
+        for base in ["sensorVoltage", "sensorPosition", "coilCurrent"] {
+            let name = format!("{base}[{k}]");
+            assert!(outs.contains(&name.as_str()), "{name} missing in {outs:?}");
+        }
+    }
+    let n = m.system.state_count();
+    assert!((30..=50).contains(&n), "{n} states");
+    assert!(m.experiment.stop > 0.0);
+}
+
+#[test]
+fn every_variant_loads_and_runs() {
+    let variants: &[&[(&str, &str)]] = &[
+        &[],
+        &[("useNotch", "true")],
+        &[("runoutTIR", "0.0005*inch")],
+        &[("runoutTIR", "0.001*inch")],
+        &[("usePLM", "true")],
+        &[("usePLM", "true"), ("plmPhase", "180*deg")],
+        &[("nonlinearBearings", "true")],
+        &[("noisePP", "0.05*V")],
+        &[("eResidual", "0.000120*inch")],
+    ];
+    for v in variants {
+        let ts = simulate(load(v), 0.005, 1e-5);
+        for k in 1..=4 {
+            let i = half_range(&ts, &format!("coilCurrent[{k}]"), 0.0, 0.005);
+            assert!(i.is_finite() && i < 10.0, "{v:?}: current {i}");
+        }
+    }
+}
+
+#[test]
+fn the_closed_loop_levitates_from_an_offset() {
+    // No unbalance, rotor started 20 µm off centre in Y and tilted: the controller pulls
+    // it back to the centre (the loop's sign and static stiffness are right).
+    let m = load(&[
+        ("eResidual", "0"),
+        ("rotor.y0", "20e-6"),
+        ("rotor.thetaY0", "1e-4"),
+    ]);
+    let ts = simulate(m, 0.2, 1e-4);
+    assert!(ts.at("rotor.y", 0.0) > 19e-6);
+    assert!(ts.max_abs("rotor.y", 0.15, 0.2) < 0.01 * 20e-6);
+    assert!(ts.max_abs("rotor.thetaY", 0.15, 0.2) < 0.01 * 1e-4);
+    assert!(ts.max_abs("rotor.z", 0.15, 0.2) < 0.01 * 20e-6);
+}
+
+#[test]
+fn nonlinear_bearings_agree_with_the_linearised_ones_for_small_motion() {
+    let lin = simulate(load(&[]), 0.1, 1e-5);
+    let nl = simulate(load(&[("nonlinearBearings", "true")]), 0.1, 1e-5);
+    for k in [1, 2] {
+        let name = format!("coilCurrent[{k}]");
+        let a = half_range(&lin, &name, 0.08, 0.1);
+        let b = half_range(&nl, &name, 0.08, 0.1);
+        assert!(a > 1e-3, "{name}: {a}");
+        assert!(
+            (a - b).abs() < 0.01 * a,
+            "{name}: linear {a}, nonlinear {b}"
+        );
+    }
+}
+
+#[test]
+fn preload_loss_changes_the_current_by_amps_at_50000_rpm() {
+    // Thesis ch. III: the PLM eccentricity changes the bearing currents by amps.
+    let base = simulate(load(&[("rpm", "50000")]), 0.1, 5e-6);
+    let plm = simulate(load(&[("rpm", "50000"), ("usePLM", "true")]), 0.1, 5e-6);
+    let a = half_range(&base, "coilCurrent[1]", 0.08, 0.1);
+    let b = half_range(&plm, "coilCurrent[1]", 0.08, 0.1);
+    assert!(b - a > 0.5, "residual {a} A, with PLM {b} A");
+    assert!(b < 10.0);
+}
