@@ -46,8 +46,8 @@
 //
 // NOTCH: with useNotch = true the controller has no stiffness near the spin frequency,
 // so at low speed (where Ω is near or below the rigid-body modes) the negative bearing
-// stiffness wins: with notchQ = 20 the loop is unstable below about 15,800 rpm and
-// stable from 16,000 to 50,000 rpm (the thesis operating range is 20,000–50,000 rpm).
+// stiffness wins: with notchQ = 20 the loop is unstable below about 15,300 rpm and
+// stable from 15,500 to 50,000 rpm (the thesis operating range is 20,000–50,000 rpm).
 // Use it only there (notchQ = 10 moves the limit to ≈ 19,800 rpm, 5 to ≈ 30,000 rpm).
 model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic bearings, eddy-current sensors, MIMO PD control on the c.g. coordinates with optional spin-speed notch and lead, PWM amplifiers. Variants by parameter: useNotch, runoutTIR, usePLM, plmPhase, eResidual, nonlinearBearings. Provisional gains from a static-stiffness argument (net stiffness of the cylindrical and conical modes placing them at 7,127 and 12,056 rpm), refined by scaling to the closed-loop eigenvalues; see the comments at the top of the file."
 
