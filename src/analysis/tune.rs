@@ -52,7 +52,7 @@ pub fn forward_crossing(
     if p0.omega == 0.0 {
         return Err("the spin speed is zero at the guess".into());
     }
-    let (mut wd, mut zeta) =
+    let (mut wd, _) =
         forward_near(&p0, p0.omega.abs()).ok_or("no forward-whirl mode at the guess speed")?;
     // v ∝ Ω for a speed parameter; the fixed-point step v·ω_d/Ω starts the secant.
     let ratio = guess / p0.omega;
@@ -66,13 +66,12 @@ pub fn forward_crossing(
         let (wd1, z1) =
             forward_near(&p1, wd).ok_or_else(|| format!("forward mode lost at speed {v1}"))?;
         wd = wd1;
-        zeta = z1;
         let g1 = wd1 - p1.omega.abs();
         if g1.abs() <= 1e-9 * p1.omega.abs() || (v1 - v0).abs() <= 1e-10 * v1.abs() {
             return Ok(Crossing {
                 speed: v1,
                 omega: p1.omega,
-                zeta,
+                zeta: z1,
                 omega_d: wd,
             });
         }
