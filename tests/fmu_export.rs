@@ -50,7 +50,7 @@ fn description_lists_interface_parameters_and_states_correctly() {
             .collect::<Vec<_>>()
     };
     assert_eq!(by(Causality::Input), ["command", "bias"]);
-    assert_eq!(by(Causality::Output), ["x", "v", "xf"]);
+    assert_eq!(by(Causality::Output), ["x", "v", "xf", "xd"]);
     assert_eq!(start(&md, "command"), 1.5);
     // A model parameter is fixed (changing it re-elaborates the model); block
     // parameters carry the library's tunability, with their values as start.
@@ -64,7 +64,7 @@ fn description_lists_interface_parameters_and_states_correctly() {
     assert!(md.variable("filter.w").is_some());
     // States as locals, calculated; InitialUnknowns = the outputs, in index order.
     assert!(by(Causality::Local).len() >= 4);
-    let outs: Vec<usize> = ["x", "v", "xf"]
+    let outs: Vec<usize> = ["x", "v", "xf", "xd"]
         .iter()
         .map(|n| md.index_of(n).unwrap())
         .collect();
@@ -113,7 +113,7 @@ fn overrides_and_interface_change_the_fmu_and_its_guid() {
         .variables
         .iter()
         .all(|v| matches!(v.causality, Causality::Input | Causality::Output)));
-    assert_eq!(io.variables.len(), 5);
+    assert_eq!(io.variables.len(), 6);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -9,38 +9,35 @@ use std::path::Path;
 
 use fmu_common::*;
 
-/// Largest |fmu − native| / max|native| over the named columns (rows matched by time).
+/// Largest |fmu − native| / max|native| over the named columns, at the FMU's
+/// communication points. At an event `spindle simulate` also writes rows at the event
+/// time (the values just before and just after it); those are not communication points
+/// and are skipped, and where an event falls on a grid point its value after the event
+/// is the one compared.
 fn max_relative_difference(fmu_csv: &Path, native_csv: &Path, columns: &[&str]) -> f64 {
     let (fh, frows) = read_csv(fmu_csv);
     let (nh, nrows) = read_csv(native_csv);
-    // At an event `spindle simulate` writes the values just before and just after it at
-    // the same time; a communication point there sees the values after it.
-    let nt0 = nh.iter().position(|h| h == "time").unwrap();
-    let mut nrows_dedup: Vec<Vec<f64>> = Vec::with_capacity(nrows.len());
-    for r in nrows {
-        if nrows_dedup.last().is_some_and(|l| l[nt0] == r[nt0]) {
-            nrows_dedup.pop();
-        }
-        nrows_dedup.push(r);
-    }
-    let nrows = nrows_dedup;
-    assert_eq!(
-        frows.len(),
-        nrows.len(),
-        "row counts differ: fmpy {} vs native {}",
-        frows.len(),
-        nrows.len()
-    );
     let ft = fh.iter().position(|h| h == "time").unwrap();
     let nt = nh.iter().position(|h| h == "time").unwrap();
-    for (a, b) in frows.iter().zip(&nrows) {
-        assert!(
-            (a[ft] - b[nt]).abs() <= 1e-12 * b[nt].abs().max(1.0),
-            "time grids differ: {} vs {}",
-            a[ft],
-            b[nt]
-        );
+    let mut by_time = std::collections::HashMap::new();
+    for (i, r) in nrows.iter().enumerate() {
+        by_time.insert(r[nt].to_bits(), i); // the last row at a time wins
     }
+    let matched: Vec<(&Vec<f64>, &Vec<f64>)> = frows
+        .iter()
+        .map(|a| {
+            let i = by_time
+                .get(&a[ft].to_bits())
+                .unwrap_or_else(|| panic!("native result has no row at t = {}", a[ft]));
+            (a, &nrows[*i])
+        })
+        .collect();
+    assert!(
+        nrows.len() - frows.len() <= 2 * (nrows.len() - by_time.len()) + 2 * 16,
+        "the native result has {} rows, the FMU {}: more than event rows apart",
+        nrows.len(),
+        frows.len()
+    );
     let mut worst: f64 = 0.0;
     for c in columns {
         let fi = fh
@@ -53,9 +50,8 @@ fn max_relative_difference(fmu_csv: &Path, native_csv: &Path, columns: &[&str]) 
             .unwrap_or_else(|| panic!("native result lacks {c}: {nh:?}"));
         let scale = nrows.iter().map(|r| r[ni].abs()).fold(0.0, f64::max);
         assert!(scale > 0.0, "{c} is identically zero: a useless comparison");
-        let d = frows
+        let d = matched
             .iter()
-            .zip(&nrows)
             .map(|(a, b)| (a[fi] - b[ni]).abs())
             .fold(0.0, f64::max);
         worst = worst.max(d / scale);
@@ -121,7 +117,11 @@ fn test_rig_fmu_is_valid_and_matches_spindle_simulate() {
     // anything: the FMU then integrates freely like `spindle simulate` (see
     // src/fmu/run.rs) and the results are the native ones bit for bit — far inside the
     // required 1e-6.
-    let d = matches_native("tests/models/fmu_test_rig.mo", "rig", &["x", "v", "xf"]);
+    let d = matches_native(
+        "tests/models/fmu_test_rig.mo",
+        "rig",
+        &["x", "v", "xf", "xd"],
+    );
     assert_eq!(d, 0.0, "FMU vs native: max relative difference {d:e}");
 }
 
@@ -138,7 +138,7 @@ fn exact_stops_at_every_communication_point_match_native_to_1e_6() {
     simulate_with_fmpy_env(&fmu, &fcsv, &[], &[("SPINDLE_FMU_EXACT_STEPS", "1")]);
     let ncsv = dir.join("native.csv");
     spindle_ok(&["simulate", &m, "--out", ncsv.to_str().unwrap()]);
-    let d = max_relative_difference(&fcsv, &ncsv, &["x", "v", "xf"]);
+    let d = max_relative_difference(&fcsv, &ncsv, &["x", "v", "xf", "xd"]);
     assert!(
         d <= 1e-6,
         "exact stops vs native: max relative difference {d:e}"

@@ -62,6 +62,10 @@ pub trait Backend: Send {
     fn load(&mut self, bytes: &[u8]) -> Result<(), String>;
     /// One line of integrator statistics for `logSolver`.
     fn stats(&self) -> String;
+    /// Events handled since the last call (for `logEvents`).
+    fn take_events(&mut self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// Builds a fresh backend (at instantiation and at every `fmi2Reset`).
@@ -422,6 +426,13 @@ impl Backend for SpindleBackend {
         self.view.params = sim.system().parameters();
         self.invalidate();
         Ok(())
+    }
+
+    fn take_events(&mut self) -> Vec<String> {
+        match &mut self.phase {
+            Phase::Running(r) => r.take_events(),
+            _ => Vec::new(),
+        }
     }
 
     fn stats(&self) -> String {

@@ -550,6 +550,9 @@ impl Instance {
             Ok(()) => {
                 self.time = target;
                 self.last_successful_time = target;
+                for e in self.backend.take_events() {
+                    self.log(fmi2Status::fmi2OK, Category::Events, &e);
+                }
                 self.log(
                     fmi2Status::fmi2OK,
                     Category::Solver,

@@ -65,6 +65,8 @@ pub struct Run {
     spec: Option<Speculation>,
     pub policy: Policy,
     pub speculation_enabled: bool,
+    /// Events up to this time have been reported (`logEvents`).
+    events_reported_to: f64,
 }
 
 /// What `Run::save` writes.
@@ -99,7 +101,29 @@ impl Run {
             spec: None,
             policy: Policy::default(),
             speculation_enabled: true,
+            events_reported_to: f64::NEG_INFINITY,
         }
+    }
+
+    /// Descriptions of the events handled since the last call, up to the communication
+    /// point (for `logEvents`).
+    pub fn take_events(&mut self) -> Vec<String> {
+        let (from, to) = (self.events_reported_to, self.t_comm);
+        // The log is in time order: look back from its end only as far as needed.
+        let ev = self.sim.events();
+        let first = ev.iter().rposition(|e| e.t <= from).map_or(0, |i| i + 1);
+        let out = ev[first..]
+            .iter()
+            .filter(|e| e.t <= to)
+            .map(|e| {
+                format!(
+                    "event at t = {}: zero crossings {:?} (directions {:?})",
+                    e.t, e.fired, e.directions
+                )
+            })
+            .collect();
+        self.events_reported_to = to;
+        out
     }
 
     pub fn speculating(&self) -> bool {

@@ -245,6 +245,15 @@ def body():
     n1 = len(LOG)
     run(d, 3, 3 * STEP)
     check("no debug messages when logging is off", len(LOG) == n1, LOG[n1:])
+    ev = slave("events")
+    ev.setDebugLogging(True, ["logEvents"])
+    start(ev)
+    n2 = len(LOG)
+    run(ev, 300)
+    events = [m for m in LOG[n2:] if m[0] == "events" and m[2] == "logEvents"]
+    others = [m for m in LOG[n2:] if m[0] == "events" and m[2] != "logEvents"]
+    check("logEvents reports the dead-zone crossings", len(events) >= 2 and all("event at t" in m[3] for m in events) and not others, events[:3])
+    ev.freeInstance()
 
     # 9. With a stop time the FMU may integrate ahead (speculate) while the master only
     #    steps; every interaction falls back to exact stops. The outputs must agree with

@@ -1,7 +1,8 @@
 // Test model for the FMU round trips (tests/fmu_*.rs): a mass-spring-damper driven by a
 // saturated force command plus a bias force, with a second-order sensor filter.
-// Inputs, outputs, continuous states, tunable and fixed parameters, and a limiter
-// whose corners are zero-crossing events when the command passes ±fMax.
+// Inputs, outputs, continuous states, tunable and fixed parameters, a limiter whose
+// corners are zero-crossing events when the command passes ±fMax, and a dead zone on the
+// position whose corners the oscillating mass crosses (events during every run).
 model FmuTestRig "driven, saturated mass-spring-damper with a filtered position signal"
   parameter Real m = 2 "mass (kg)";
   parameter Real k = 8 "spring stiffness (N/m)";
@@ -12,6 +13,7 @@ model FmuTestRig "driven, saturated mass-spring-damper with a filtered position 
   output Real x "position (m)";
   output Real v "velocity (m/s)";
   output Real xf "filtered position (m)";
+  output Real xd "position beyond the dead zone ±0.15 m (m)";
   Blocks.Nonlinear.Limiter limit(uMax = fMax, uMin = -fMax) "force limit";
   Blocks.Math.Add total "limited command plus bias";
   Blocks.Math.Feedback net "applied force minus spring and damper forces";
@@ -20,6 +22,7 @@ model FmuTestRig "driven, saturated mass-spring-damper with a filtered position 
   Blocks.Continuous.Integrator velocity "v = integral of a";
   Blocks.Continuous.Integrator position(y_start = 0.1) "x = integral of v";
   Blocks.Continuous.SecondOrder filter(w = 20, D = 0.7) "position filter";
+  Blocks.Nonlinear.DeadZone dz(uMax = 0.15, uMin = -0.15) "dead zone on the position";
 equation
   connect(command, limit.u);
   connect(limit.y, total.u1);
@@ -35,5 +38,7 @@ equation
   connect(position.y, x);
   connect(velocity.y, v);
   connect(filter.y, xf);
+  connect(position.y, dz.u);
+  connect(dz.y, xd);
   annotation(experiment(StartTime = 0, StopTime = 4, Interval = 0.01, Tolerance = 1e-8));
 end FmuTestRig;
