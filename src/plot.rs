@@ -140,10 +140,20 @@ impl LineChart {
     where
         DB::ErrorType: 'static,
     {
+        self.draw_panel(&root)?;
+        root.present().map_err(|x| x.to_string())
+    }
+
+    /// Draws the chart into one area without presenting it, so that several charts can
+    /// share one image (see [`save_stacked`]).
+    fn draw_panel<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
         root.fill(&WHITE).map_err(e)?;
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut chart = ChartBuilder::on(&root)
+        let mut chart = ChartBuilder::on(root)
             .caption(&self.title, ("sans-serif", 22))
             .margin(12)
             .x_label_area_size(45)
@@ -157,6 +167,8 @@ impl LineChart {
             .label_style(("sans-serif", 13))
             .axis_desc_style(("sans-serif", 15))
             .light_line_style(RGBColor(235, 235, 235))
+            .x_label_formatter(&|v| tick_label(*v, x1 - x0))
+            .y_label_formatter(&|v| tick_label(*v, y1 - y0))
             .draw()
             .map_err(e)?;
         for l in &self.lines {
@@ -217,7 +229,6 @@ impl LineChart {
                 .draw()
                 .map_err(e)?;
         }
-        root.present().map_err(e)?;
         Ok(())
     }
 
@@ -233,12 +244,7 @@ impl LineChart {
 
     /// Writes `.svg` or `.png` (by extension) to `path`.
     pub fn save(&self, path: &Path) -> Result<(), String> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        match ext.as_str() {
+        match extension(path).as_str() {
             "svg" => {
                 let s = self.to_svg()?;
                 std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
@@ -253,6 +259,98 @@ impl LineChart {
             )),
         }
     }
+}
+
+/// A tick label with as many digits as the axis span needs: micrometre orbits must not
+/// all read "0.0". Scientific notation outside 1e-3..1e5.
+fn tick_label(v: f64, span: f64) -> String {
+    if !v.is_finite() || v.abs() <= 1e-9 * span.abs() {
+        return "0".into();
+    }
+    let scale = v.abs().max(span.abs());
+    if !(1e-3..1e5).contains(&scale) {
+        let exp = scale.log10().floor();
+        let digits = (exp - (span.abs() / 10.0).log10().floor()).clamp(0.0, 6.0) as usize;
+        return format!("{v:.digits$e}");
+    }
+    let decimals = (-(span.abs() / 10.0).log10().floor()).clamp(0.0, 9.0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// Writes several charts stacked vertically into one `.svg` or `.png`; each keeps its
+/// own title, axes and legend (used to give every unit its own y axis).
+pub fn save_stacked(charts: &[LineChart], path: &Path) -> Result<(), String> {
+    let Some(first) = charts.first() else {
+        return Err("nothing to plot".into());
+    };
+    let size = (
+        first.size.0,
+        first.size.1.saturating_mul(charts.len() as u32),
+    );
+    fn draw_all<DB: DrawingBackend>(
+        charts: &[LineChart],
+        root: DrawingArea<DB, Shift>,
+    ) -> Result<(), String>
+    where
+        DB::ErrorType: 'static,
+    {
+        for (chart, area) in charts.iter().zip(root.split_evenly((charts.len(), 1))) {
+            chart.draw_panel(&area)?;
+        }
+        root.present().map_err(|x| x.to_string())
+    }
+    match extension(path).as_str() {
+        "svg" => {
+            let mut s = String::new();
+            draw_all(
+                charts,
+                SVGBackend::with_string(&mut s, size).into_drawing_area(),
+            )?;
+            std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
+        }
+        "png" => draw_all(
+            charts,
+            PixelText(BitMapBackend::new(path, size)).into_drawing_area(),
+        ),
+        other => Err(format!(
+            "cannot write a plot as `.{other}`: use a file name ending in .svg or .png"
+        )),
+    }
+}
+
+fn extension(path: &Path) -> String {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase()
+}
+
+/// Thins a long series for drawing without hiding oscillations: the points are cut into
+/// `buckets` runs and each run keeps its first, smallest, largest and last point, so the
+/// envelope of a fast oscillation survives. Short series are returned unchanged.
+pub fn envelope(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
+    if buckets == 0 || points.len() <= 4 * buckets {
+        return points.to_vec();
+    }
+    let run = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(4 * buckets);
+    for chunk in points.chunks(run) {
+        let lo = chunk
+            .iter()
+            .copied()
+            .fold(chunk[0], |a, p| if p.1 < a.1 { p } else { a });
+        let hi = chunk
+            .iter()
+            .copied()
+            .fold(chunk[0], |a, p| if p.1 > a.1 { p } else { a });
+        let (a, b) = if lo.0 <= hi.0 { (lo, hi) } else { (hi, lo) };
+        for p in [chunk[0], a, b, chunk[chunk.len() - 1]] {
+            if out.last() != Some(&p) {
+                out.push(p);
+            }
+        }
+    }
+    out
 }
 
 // ------------------------------------------------------------------ PNG text
@@ -518,6 +616,60 @@ impl<B: DrawingBackend> DrawingBackend for PixelText<B> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn tick_labels_resolve_small_spans() {
+        assert_eq!(tick_label(2e-6, 8e-6), "2.0e-6");
+        assert_ne!(tick_label(2e-6, 8e-6), tick_label(4e-6, 8e-6));
+        assert_eq!(tick_label(0.25, 0.5), "0.25");
+        assert_eq!(tick_label(1500.0, 3000.0), "1500");
+        assert_eq!(tick_label(0.0, 1.0), "0");
+        assert_eq!(
+            tick_label(-4.2e-22, 5e-6),
+            "0",
+            "round-off at zero reads as zero"
+        );
+        assert_eq!(tick_label(2.5e6, 5e6), "2.5e6");
+    }
+
+    #[test]
+    fn envelope_keeps_the_extremes_of_a_fast_oscillation() {
+        // 200 periods sampled 50 times each: far more points than a picture needs.
+        let pts: Vec<(f64, f64)> = (0..10_000)
+            .map(|i| {
+                let t = i as f64 * 1e-4;
+                (t, (2.0 * std::f64::consts::PI * 200.0 * t).sin())
+            })
+            .collect();
+        let thin = envelope(&pts, 500);
+        assert!(thin.len() <= 2000 && thin.len() < pts.len() / 4);
+        let max = thin.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = thin.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert!(
+            max > 0.99 && min < -0.99,
+            "envelope lost the peaks: {min} {max}"
+        );
+        assert!(thin.windows(2).all(|w| w[0].0 <= w[1].0), "time order kept");
+        assert_eq!(thin.first(), pts.first());
+        assert_eq!(thin.last(), pts.last());
+        assert_eq!(envelope(&pts[..100], 500), pts[..100].to_vec());
+    }
+
+    #[test]
+    fn stacked_panels_share_one_svg() {
+        let dir = std::env::temp_dir().join(format!("spindle-stacked-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("p.svg");
+        let a =
+            LineChart::new("voltages", "time (s)", "V").series("v", vec![(0.0, 1.0), (1.0, 2.0)]);
+        let b =
+            LineChart::new("currents", "time (s)", "A").series("i", vec![(0.0, 0.5), (1.0, 0.1)]);
+        save_stacked(&[a, b], &path).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        assert!(svg.contains("voltages") && svg.contains("currents"));
+        assert!(save_stacked(&[], &path).is_err());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn svg_has_title_labels_legend_and_markers() {

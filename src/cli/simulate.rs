@@ -4,7 +4,7 @@ use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
-use spindle_components::Simulation;
+use spindle_components::{Simulation, TimeSeries};
 use spindle_solver::Options;
 
 use super::CliError;
@@ -205,6 +205,17 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         .map(|v| v.unit.clone())
         .collect();
     let selected = select_variables(&names, &a.vars).map_err(CliError::Usage)?;
+    let output_names: Vec<String> = model
+        .system
+        .outputs()
+        .iter()
+        .map(|v| v.name.clone())
+        .collect();
+    let unit_of: std::collections::HashMap<&str, String> = names
+        .iter()
+        .map(String::as_str)
+        .zip(units.iter().cloned())
+        .collect();
 
     let options = Options {
         rtol,
@@ -281,39 +292,135 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         None => {}
     }
     if let Some(path) = &a.plot {
-        let mut sel_units: Vec<&str> = selected.iter().map(|&i| units[i].as_str()).collect();
-        sel_units.dedup();
-        let y_label = match sel_units.as_slice() {
-            [u] if !u.is_empty() && *u != "1" => format!("value ({u})"),
-            _ => "value (SI units)".to_string(),
-        };
-        let mut chart = LineChart::new(
-            &if model.description.is_empty() {
-                model.name.clone()
-            } else {
-                format!("{}: {}", model.name, model.description)
+        let columns = plotted_columns(&ts.names, &output_names, !a.vars.is_empty());
+        let charts = charts_by_unit(
+            &title_of(&model.name, &model.description),
+            &ts,
+            &columns,
+            |k| {
+                unit_of
+                    .get(ts.names[k].as_str())
+                    .map(String::as_str)
+                    .unwrap_or("")
             },
-            "time (s)",
-            &y_label,
         );
-        for (k, name) in ts.names.iter().enumerate() {
-            let pts = ts
-                .time
-                .iter()
-                .copied()
-                .zip(ts.columns[k].iter().copied())
-                .collect();
-            chart = chart.series(name, pts);
-        }
-        chart.save(path).map_err(CliError::Model)?;
-        eprintln!("wrote {}", path.display());
+        crate::plot::save_stacked(&charts, path).map_err(CliError::Model)?;
+        eprintln!(
+            "wrote {} ({} variables in {} panel(s))",
+            path.display(),
+            columns.len(),
+            charts.len()
+        );
     }
     Ok(())
+}
+
+/// Which recorded columns go into the plot: what `--vars` chose, else the model's
+/// top-level outputs when it has any (a rig has a hundred internal signals), else all.
+fn plotted_columns(names: &[String], outputs: &[String], vars_given: bool) -> Vec<usize> {
+    let outs: Vec<usize> = (0..names.len())
+        .filter(|&k| outputs.contains(&names[k]))
+        .collect();
+    if vars_given || outs.is_empty() {
+        (0..names.len()).collect()
+    } else {
+        outs
+    }
+}
+
+/// A chart title that fits: the model name and the first line of its description, cut
+/// at a word boundary.
+fn title_of(name: &str, description: &str) -> String {
+    const MAX: usize = 80;
+    let first = description.lines().next().unwrap_or("").trim();
+    let mut title = if first.is_empty() {
+        name.to_string()
+    } else {
+        format!("{name}: {first}")
+    };
+    if title.chars().count() > MAX {
+        let cut: String = title.chars().take(MAX - 1).collect();
+        let at_word = cut.rfind(' ').filter(|&i| i > MAX / 2).unwrap_or(cut.len());
+        title = format!("{}…", &cut[..at_word]);
+    }
+    title
+}
+
+/// One panel per unit, so that volts and amperes each get an axis of their own; long
+/// series are thinned to their envelope (a 0.2 s run at 10 µs is 20,000 points).
+fn charts_by_unit<'a>(
+    title: &str,
+    ts: &TimeSeries,
+    columns: &[usize],
+    unit: impl Fn(usize) -> &'a str,
+) -> Vec<LineChart> {
+    const BUCKETS: usize = 1000;
+    let mut units: Vec<&str> = Vec::new();
+    for &k in columns {
+        if !units.contains(&unit(k)) {
+            units.push(unit(k));
+        }
+    }
+    units
+        .iter()
+        .enumerate()
+        .map(|(panel, u)| {
+            let y_label = match *u {
+                "" | "1" => "value (1)".to_string(),
+                u => format!("value ({u})"),
+            };
+            let panel_title = if panel == 0 {
+                title.to_string()
+            } else {
+                String::new()
+            };
+            let mut chart = LineChart::new(&panel_title, "time (s)", &y_label);
+            for &k in columns.iter().filter(|&&k| unit(k) == *u) {
+                let pts: Vec<(f64, f64)> = ts
+                    .time
+                    .iter()
+                    .copied()
+                    .zip(ts.columns[k].iter().copied())
+                    .collect();
+                chart = chart.series(&ts.names[k], crate::plot::envelope(&pts, BUCKETS));
+            }
+            chart
+        })
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn plot_prefers_outputs_and_splits_by_unit() {
+        let names: Vec<String> = ["rotor.y", "sensor.v", "y", "i"].map(String::from).to_vec();
+        let outputs: Vec<String> = ["y", "i"].map(String::from).to_vec();
+        assert_eq!(plotted_columns(&names, &outputs, false), vec![2, 3]);
+        assert_eq!(plotted_columns(&names, &outputs, true), vec![0, 1, 2, 3]);
+        assert_eq!(plotted_columns(&names, &[], false), vec![0, 1, 2, 3]);
+        let ts = TimeSeries {
+            names: names.clone(),
+            time: vec![0.0, 1.0],
+            columns: vec![vec![0.0; 2]; 4],
+            ..Default::default()
+        };
+        let unit = |k: usize| ["m", "V", "V", "A"][k];
+        let charts = charts_by_unit("t", &ts, &[0, 1, 2, 3], unit);
+        assert_eq!(charts.len(), 3);
+        assert_eq!(charts[1].series.len(), 2, "both volt signals share a panel");
+        assert_eq!(charts[1].y_label, "value (V)");
+    }
+
+    #[test]
+    fn long_descriptions_make_short_titles() {
+        assert_eq!(title_of("Lag", "a lag\nmore words"), "Lag: a lag");
+        assert_eq!(title_of("Rig", "rig (fig. 3.1)"), "Rig: rig (fig. 3.1)");
+        let t = title_of("AmbRig", &"word ".repeat(60));
+        assert!(t.chars().count() <= 80 && t.ends_with('…'), "{t}");
+        assert_eq!(title_of("M", ""), "M");
+    }
 
     #[test]
     fn globs() {
