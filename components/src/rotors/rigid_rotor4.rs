@@ -186,10 +186,12 @@ pub struct RigidRotor4 {
     ls: [f64; 2],
     lu: [f64; 2],
     e: f64,
-    phase: [f64; 2],
+    /// (sin, cos) of the residual-unbalance phases of planes A and B.
+    phase: [(f64, f64); 2],
     plm_speed: Vec<f64>,
     plm_ecc: Vec<f64>,
-    plm_phase: f64,
+    /// (sin, cos) of the preload-loss phase.
+    plm_phase: (f64, f64),
 }
 
 // Flat input indices.
@@ -296,10 +298,10 @@ impl RigidRotor4 {
             ls: [p.real("LsA"), p.real("LsB")],
             lu: [p.real("LuA"), p.real("LuB")],
             e: p.real("e"),
-            phase: [p.real("phaseA"), p.real("phaseB")],
+            phase: [p.real("phaseA").sin_cos(), p.real("phaseB").sin_cos()],
             plm_speed,
             plm_ecc,
-            plm_phase: p.real("plmPhase"),
+            plm_phase: p.real("plmPhase").sin_cos(),
             params: p.clone(),
         })
     }
@@ -327,12 +329,15 @@ impl RigidRotor4 {
         let (ep, dep) = self.plm_eccentricity(omega);
         let c = 0.5 * self.m * omega * omega;
         let dc = self.m * omega;
-        let (sp, cp) = (phi + self.plm_phase).sin_cos();
+        // One sin_cos per call: the phases are rotated by the angle-addition formulas.
+        let (s0, c0) = phi.sin_cos();
+        let rot = |(s, c): (f64, f64)| (s0 * c + c0 * s, c0 * c - s0 * s);
+        let (sp, cp) = rot(self.plm_phase);
         let mut f = [0.0; 4];
         let mut d_phi = [0.0; 4];
         let mut d_om = [0.0; 4];
         for k in 0..2 {
-            let (sr, cr) = (phi + self.phase[k]).sin_cos();
+            let (sr, cr) = rot(self.phase[k]);
             let gy = self.e * cr + ep * cp;
             let gz = self.e * sr + ep * sp;
             f[k] = c * gy;
