@@ -41,8 +41,12 @@
 // the KsA·LmA ≠ KsB·LmB coupling included) put the forward critical speeds at 7,194
 // and 12,380 rpm; two fixed-point steps scaling the net stiffness by (target/found)²
 // gave the values below, which put them at 7,127 and 12,056 rpm (our own eigenvalue
-// check, to ±1 rpm). Stable from 0 to 50,000 rpm without the notch; least-damped mode
-// the forward conical at 50,000 rpm (2,303 rad/s, ζ ≈ 0.05).
+// check, to ±1 rpm; `spindle campbell` finds 7,127.2 and 12,056.0 rpm). Stable from 0 to
+// 50,000 rpm without the notch; least-damped rotor mode the forward conical at 50,000 rpm
+// (2,303 rad/s, ζ ≈ 0.05). The gyroscopically stiffened forward conical mode loses
+// stability near 175,000 rpm (phase lag of sensors, roll-offs and amplifiers at ~1.2 kHz)
+// — far above the 50,000 rpm rating and the first bending mode (60,679 rpm), where this
+// rigid-rotor model no longer applies anyway.
 //
 // NOTCH: with useNotch = true the controller has no stiffness near the spin frequency,
 // so at low speed (where Ω is near or below the rigid-body modes) the negative bearing
