@@ -359,3 +359,20 @@ fn singular_sparse_iteration_matrix_is_an_error() {
         );
     }
 }
+
+#[test]
+fn huge_dense_system_is_refused_not_allocated() {
+    struct Big;
+    impl DaeSystem for Big {
+        fn size(&self) -> usize {
+            1_000_000
+        }
+        fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
+            f.copy_from_slice(y);
+        }
+    }
+    let y0 = vec![0.0; 1_000_000];
+    let e = kind(Bdf::new(Big, 0.0, &y0, Options::default()));
+    assert_eq!(e.kind, SolverErrorKind::InvalidInput);
+    assert!(e.message.contains("sparsity"), "{}", e.message);
+}

@@ -39,6 +39,8 @@ pub struct RootEvent {
 }
 
 pub(crate) const MAX_NEF: usize = 10;
+/// Largest system accepted with a dense iteration matrix (about 7 arrays of n² words).
+pub(crate) const DENSE_LIMIT: usize = 4_000;
 pub(crate) const MAX_NCF: usize = 10;
 
 /// State of the iteration matrix: which Jacobian and which `cj` the LU was built from.
@@ -227,7 +229,17 @@ impl<S: DaeSystem> Bdf<S> {
                 Some(p.entries)
             }
         };
-        let factor = Factor::new(options.linear_solver, n, declared.as_ref().map(|e| e.len()));
+        let nnz_decl = declared.as_ref().map(|e| e.len());
+        if Factor::choose_dense(options.linear_solver, n, nnz_decl) && n > DENSE_LIMIT {
+            return Err(invalid(
+                t0,
+                format!(
+                    "{n} unknowns with a dense iteration matrix ({n}² entries): declare a \
+                     sparsity pattern (DaeSystem::sparsity) so the sparse LU can be used"
+                ),
+            ));
+        }
+        let factor = Factor::new(options.linear_solver, n, nnz_decl);
         let m_entries = mass.entries(n);
         let csc = if factor.is_dense() {
             Csc::full(n)

@@ -141,7 +141,16 @@ pub(crate) enum Factor {
 impl Factor {
     /// Chooses and builds the factorisation for `csc` (the pattern of `G`).
     pub fn new(choice: LinearSolverChoice, n: usize, declared_nnz: Option<usize>) -> Self {
-        let dense = match choice {
+        if Self::choose_dense(choice, n, declared_nnz) {
+            Factor::Dense(DenseLu::new(n))
+        } else {
+            Factor::Sparse(Box::new(SparseLu::new(n)))
+        }
+    }
+
+    /// Whether `new` would build the dense factorisation.
+    pub fn choose_dense(choice: LinearSolverChoice, n: usize, declared_nnz: Option<usize>) -> bool {
+        match choice {
             LinearSolverChoice::Dense => true,
             LinearSolverChoice::Sparse => false,
             LinearSolverChoice::Auto => match declared_nnz {
@@ -150,11 +159,6 @@ impl Factor {
                     n <= DENSE_MAX_N || (nnz as f64) > DENSE_MIN_DENSITY * (n as f64) * (n as f64)
                 }
             },
-        };
-        if dense {
-            Factor::Dense(DenseLu::new(n))
-        } else {
-            Factor::Sparse(Box::new(SparseLu::new(n)))
         }
     }
 
