@@ -5,11 +5,43 @@
 //! linearised one for small motion. (Campbell and response numbers are tested with the
 //! analyses.)
 
+use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
+use std::cell::Cell;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use spindle::model::{load_file, Model, Override};
-use spindle_components::{Simulation, TimeSeries};
+use spindle_components::{library, BlockJacobian, ParamValue, Simulation, TimeSeries};
 use spindle_solver::Options;
+
+/// Counts heap allocations per thread, to check that blocks do not allocate while the
+/// integrator evaluates them.
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        SystemAlloc.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        SystemAlloc.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        SystemAlloc.realloc(ptr, layout, new_size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
 
 fn rig() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("models/amb_rig.mo")
@@ -136,4 +168,70 @@ fn preload_loss_changes_the_current_by_amps_at_50000_rpm() {
     let b = half_range(&plm, "coilCurrent[1]", 0.08, 0.1);
     assert!(b - a > 0.5, "residual {a} A, with PLM {b} A");
     assert!(b < 10.0);
+}
+
+struct NullJac;
+impl BlockJacobian for NullJac {
+    fn dy_du(&mut self, _: usize, _: usize, _: f64) {}
+    fn dy_dx(&mut self, _: usize, _: usize, _: f64) {}
+    fn dx_du(&mut self, _: usize, _: usize, _: f64) {}
+    fn dx_dx(&mut self, _: usize, _: usize, _: f64) {}
+}
+
+#[test]
+fn rig_blocks_do_not_allocate_while_evaluated() {
+    let real = |v: f64| ParamValue::Real(v);
+    let cases: Vec<(&str, Vec<(&str, ParamValue)>)> = vec![
+        (
+            "Rotors.RigidRotor4",
+            vec![
+                ("e", real(1e-6)),
+                (
+                    "plmSpeed",
+                    ParamValue::Vector(vec![0.0, 2000.0, 4000.0, 6000.0]),
+                ),
+                (
+                    "plmEccentricity",
+                    ParamValue::Vector(vec![0.0, 0.0, 5e-6, 1e-5]),
+                ),
+            ],
+        ),
+        (
+            "Sensors.EddyCurrent",
+            vec![("runout", real(1e-5)), ("noisePeakToPeak", real(0.05))],
+        ),
+        ("Electrical.PwmAmplifier", vec![]),
+        (
+            "Bearings.MagneticBearing",
+            vec![("nonlinear", ParamValue::Bool(true))],
+        ),
+    ];
+    for (ty, params) in cases {
+        let t = library::find(ty).expect("registered");
+        let given: BTreeMap<String, ParamValue> = params
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        let a0 = allocations();
+        let b = library::instantiate("dut", t, &given).expect("builds");
+        assert!(allocations() > a0, "the allocation counter counts");
+        let nx = b.states().len();
+        let nu: usize = b.inputs().iter().map(|p| p.size).sum();
+        let ny: usize = b.outputs().iter().map(|p| p.size).sum();
+        let x: Vec<f64> = (0..nx).map(|k| 1e-6 * (k as f64 + 1.0)).collect();
+        let u: Vec<f64> = (0..nu).map(|k| 5000.0 / (k as f64 + 1.0)).collect();
+        let (mut y, mut dx, mut g) = (vec![0.0; ny], vec![0.0; nx], vec![0.0; 8]);
+        let mut jac = NullJac;
+        let before = allocations();
+        for k in 0..1000 {
+            let t = k as f64 * 1e-5;
+            b.outputs_eval(t, &x, &u, &mut y);
+            b.derivatives(t, &x, &u, &mut dx);
+            b.jacobian(t, &x, &u, &mut jac);
+            b.zero_crossings(t, &x, &u, &mut g[..b.zero_crossing_count()]);
+        }
+        let n = allocations() - before;
+        assert_eq!(n, 0, "{ty} allocated {n} times in 1000 evaluations");
+        assert!(y.iter().chain(&dx).all(|v| v.is_finite()));
+    }
 }
