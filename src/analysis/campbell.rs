@@ -3,7 +3,7 @@
 
 use faer::c64;
 
-use super::modal::{ModalResult, Whirl};
+use super::modal::{ModalResult, Mode, Whirl};
 
 /// The modal analysis at one speed of a sweep.
 #[derive(Clone, Debug)]
@@ -26,9 +26,13 @@ pub struct Track {
     pub label: Whirl,
     /// Dominant state (largest balanced eigenvector component) at the last point.
     pub dominant_state: String,
-    /// `true` when the eigenvalue has a positive imaginary part at most points; the
-    /// other tracks are the conjugate twins and real eigenvalues.
+    /// `true` when the eigenvalue is oscillatory ([`Mode::is_oscillatory`]) with a
+    /// positive imaginary part at most points; the other tracks are the conjugate twins
+    /// and real eigenvalues.
     pub oscillatory: bool,
+    /// `true` when the mode belongs to the feedback loop at most points
+    /// ([`Mode::in_loop`]); modes outside it are listed apart.
+    pub in_loop: bool,
 }
 
 impl Track {
@@ -89,10 +93,10 @@ impl CampbellResult {
     pub fn stable(&self) -> bool {
         self.max_real < 0.0
     }
-    /// The oscillatory tracks sorted by mean frequency, at most `n`.
+    /// The oscillatory tracks of the feedback loop sorted by mean frequency, at most `n`.
     pub fn lowest_modes(&self, n: usize) -> Vec<usize> {
         let mut idx: Vec<usize> = (0..self.tracks.len())
-            .filter(|&k| self.tracks[k].oscillatory)
+            .filter(|&k| self.tracks[k].oscillatory && self.tracks[k].in_loop)
             .collect();
         idx.sort_by(|&a, &b| {
             self.tracks[a]
@@ -303,10 +307,21 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
             Whirl::Backward
         };
         let present = lambda.iter().filter(|l| !l.re.is_nan()).count();
-        let pos = lambda.iter().filter(|l| l.im > 0.0).count();
+        let pos = (0..npts)
+            .filter(|&k| {
+                mem[k].is_some_and(|j| {
+                    let m: &Mode = &points[k].modal.modes[j];
+                    m.lambda.im > 0.0 && m.is_oscillatory()
+                })
+            })
+            .count();
+        let inl = (0..npts)
+            .filter(|&k| mem[k].is_some_and(|j| points[k].modal.modes[j].in_loop()))
+            .count();
         let last = (0..npts).rev().find(|&k| mem[k].is_some()).unwrap_or(0);
         tracks.push(Track {
             oscillatory: 2 * pos > present,
+            in_loop: 2 * inl > present,
             dominant_state: mem[last]
                 .map(|j| points[last].modal.modes[j].dominant_state.clone())
                 .unwrap_or_default(),
@@ -318,13 +333,18 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
     let speeds: Vec<f64> = points.iter().map(|p| p.speed).collect();
     let omegas: Vec<f64> = points.iter().map(|p| p.omega).collect();
 
-    // Critical speeds: sign changes of Im λ − |Ω| between neighbouring points.
+    // Critical speeds: sign changes of Im λ − |Ω| between neighbouring points, for
+    // oscillatory modes of the loop whose damping ratio there is below 1/√2 (above it a
+    // mode has no resonant amplification: it is no critical speed).
     let mut critical = Vec::new();
     for (ti, tr) in tracks.iter().enumerate() {
+        if !tr.in_loop {
+            continue;
+        }
         for k in 0..points.len().saturating_sub(1) {
             let (l0, l1) = (tr.lambda[k], tr.lambda[k + 1]);
-            let tiny0 = 1e-9 * l0.norm().max(1e-300);
-            let tiny1 = 1e-9 * l1.norm().max(1e-300);
+            let tiny0 = super::modal::OSC_RATIO * l0.norm();
+            let tiny1 = super::modal::OSC_RATIO * l1.norm();
             if l0.re.is_nan() || l1.re.is_nan() || l0.im <= tiny0 || l1.im <= tiny1 {
                 continue;
             }
@@ -338,6 +358,9 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
             let omega = omegas[k] + s * (omegas[k + 1] - omegas[k]);
             let z0 = -l0.re / l0.norm();
             let z1 = -l1.re / l1.norm();
+            if z0 + s * (z1 - z0) >= std::f64::consts::FRAC_1_SQRT_2 {
+                continue;
+            }
             let w = if s < 0.5 {
                 tr.whirl[k]
             } else {
@@ -372,7 +395,7 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
                 max_real = m.lambda.re;
                 max_real_speed = p.speed;
             }
-            if m.lambda.im < 0.0 {
+            if m.lambda.im < 0.0 || !m.in_loop() {
                 continue; // the conjugate twin has the same damping
             }
             if least.as_ref().is_none_or(|l| m.zeta < l.zeta) {

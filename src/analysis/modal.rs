@@ -54,8 +54,104 @@ pub struct Mode {
     /// Whirl measure in [−1, 1] (+1: forward); `None` without whirl pairs.
     pub whirl_measure: Option<f64>,
     pub whirl: Whirl,
-    /// Name of the state with the largest balanced component.
+    /// Name of the state with the largest balanced component (among the whirl-pair
+    /// states when there are any).
     pub dominant_state: String,
+    /// Share of the (balanced) eigenvector in the states of the feedback loop (the
+    /// largest strongly connected set of states, see [`loop_states`]); modes of filter
+    /// states outside every loop (e.g. a transparent notch) have ≈ 0.
+    pub loop_share: f64,
+}
+
+impl Mode {
+    /// Oscillatory: `Im λ > 10⁻³·|λ|` (damping ratio below 0.9999995); smaller imaginary
+    /// parts are numerical splitting of repeated real eigenvalues.
+    pub fn is_oscillatory(&self) -> bool {
+        self.lambda.im.abs() > OSC_RATIO * self.omega_n
+    }
+    /// Part of the feedback loop (more than half of the eigenvector in loop states).
+    pub fn in_loop(&self) -> bool {
+        self.loop_share > 0.5
+    }
+}
+
+/// See [`Mode::is_oscillatory`].
+pub const OSC_RATIO: f64 = 1e-3;
+
+/// The states of the largest strongly connected component of the influence graph of
+/// `A` (edge j → i when `A[i][j]` is not a structural zero), among `kept`. In a
+/// closed-loop model this is the loop through plant, sensors, controller and actuators;
+/// states outside it (filters in open measurement chains, an unused notch) form
+/// triangular blocks whose eigenvalues do not interact with the loop.
+pub fn loop_states(lin: &LinearModel, kept: &[usize]) -> Vec<bool> {
+    let n = kept.len();
+    // Tarjan's algorithm, iterative.
+    let adj: Vec<Vec<usize>> = (0..n)
+        .map(|j| {
+            (0..n)
+                .filter(|&i| i != j && !lin.a_zero[kept[i]][kept[j]])
+                .collect()
+        })
+        .collect();
+    let mut index = vec![usize::MAX; n];
+    let mut low = vec![0usize; n];
+    let mut on_stack = vec![false; n];
+    let mut stack = Vec::new();
+    let mut comp = vec![usize::MAX; n];
+    let mut ncomp = 0;
+    let mut counter = 0;
+    for root in 0..n {
+        if index[root] != usize::MAX {
+            continue;
+        }
+        let mut work: Vec<(usize, usize)> = vec![(root, 0)];
+        index[root] = counter;
+        low[root] = counter;
+        counter += 1;
+        stack.push(root);
+        on_stack[root] = true;
+        while let Some(&mut (v, ref mut next)) = work.last_mut() {
+            if *next < adj[v].len() {
+                let w = adj[v][*next];
+                *next += 1;
+                if index[w] == usize::MAX {
+                    index[w] = counter;
+                    low[w] = counter;
+                    counter += 1;
+                    stack.push(w);
+                    on_stack[w] = true;
+                    work.push((w, 0));
+                } else if on_stack[w] {
+                    low[v] = low[v].min(index[w]);
+                }
+            } else {
+                work.pop();
+                if let Some(&(u, _)) = work.last() {
+                    low[u] = low[u].min(low[v]);
+                }
+                if low[v] == index[v] {
+                    while let Some(w) = stack.pop() {
+                        on_stack[w] = false;
+                        comp[w] = ncomp;
+                        if w == v {
+                            break;
+                        }
+                    }
+                    ncomp += 1;
+                }
+            }
+        }
+    }
+    let mut size = vec![0usize; ncomp];
+    for &c in &comp {
+        size[c] += 1;
+    }
+    let big = (0..ncomp).max_by_key(|&c| size[c]);
+    match big {
+        Some(b) if size[b] > 1 => comp.iter().map(|&c| c == b).collect(),
+        // No loop at all: every state counts.
+        _ => vec![true; n],
+    }
 }
 
 /// The modes of a linear model after exclusion of clock and rigid-body states.
@@ -270,6 +366,7 @@ pub fn modes(
         return Err("the state matrix has non-finite entries".into());
     }
     let d = balance(&mut ab);
+    let in_loop = loop_states(lin, &kept);
     let mut out = Vec::with_capacity(n);
     if n > 0 {
         let eig = ab
@@ -287,7 +384,17 @@ pub fn modes(
                 }
             }
             let vector: Vec<c64> = (0..n).map(|i| bal[i] * d[i]).collect();
-            let dom = (0..n)
+            // Dominant state: among the whirl-pair states when there are any (the rotor's
+            // coordinates name a rotor mode better than a filter state does).
+            let pair_states: Vec<usize> = pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+            let candidates: Vec<usize> = if pair_states.is_empty() {
+                (0..n).collect()
+            } else {
+                pair_states
+            };
+            let dom = candidates
+                .iter()
+                .copied()
                 .max_by(|&a, &b| {
                     bal[a]
                         .norm_sqr()
@@ -302,7 +409,11 @@ pub fn modes(
             } else {
                 0.0
             };
-            let osc = lambda.im.abs() > 1e-9 * omega_n.max(1e-300);
+            let osc = lambda.im.abs() > OSC_RATIO * omega_n;
+            let loop_share = (0..n)
+                .filter(|&i| in_loop[i])
+                .map(|i| bal[i].norm_sqr())
+                .sum::<f64>();
             let wm = if osc {
                 whirl_measure(&vector, &bal, &pairs, spin_sign)
             } else {
@@ -325,6 +436,7 @@ pub fn modes(
                     Whirl::None
                 },
                 dominant_state: dom,
+                loop_share,
             });
         }
     }

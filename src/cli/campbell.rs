@@ -111,6 +111,19 @@ pub fn report(res: &CampbellResult, param: &str, unit: &str, n_modes: usize) -> 
             "  excluded state {name}: {why} ({what}; exact eigenvalue 0)"
         );
     }
+    let outside = res
+        .tracks
+        .iter()
+        .filter(|t| !t.in_loop && !t.lambda.iter().all(|l| l.re.is_nan()))
+        .count();
+    if outside > 0 {
+        let _ = writeln!(
+            s,
+            "  {outside} eigenvalue tracks of states outside the feedback loop (filters that \
+             feed nothing back, e.g. a transparent notch) are left out of the mode list and \
+             the least-damped search; they still count for stability"
+        );
+    }
     let shown = res.lowest_modes(n_modes);
     let _ = writeln!(
         s,
