@@ -23,6 +23,10 @@
 //   eResidual = 0.000019*inch     ISO 1940 G2.5 (table 3.1); G1 0.000008, G6.3 0.000047,
 //                                 G16 0.000120 inch
 //   nonlinearBearings = true      nonlinear biased-electromagnet force law
+//   rpmEnd, runUpDuration         linear run-up (or run-down) from rpm to rpmEnd, e.g.
+//                                 -p rpm=0 -p rpmEnd=15000 -p runUpDuration=1.5 --stop 1.5
+//                                 passes both critical speeds. (The spin speed is also
+//                                 the top-level input omega, e.g. for an FMU master.)
 //
 // CONTROLLER GAINS (provisional; the Campbell analysis owns the final tuning). Kp and Kd
 // are not published. Each c.g. axis is a PD with roll-off: command = (Kp/(τc·s+1) +
@@ -57,6 +61,9 @@ model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic
 
   // ---- operating point -------------------------------------------------------------
   parameter Real rpm = 30000 "spin speed of the default run and the analyses, in rpm (start value of the input omega)";
+  parameter Real rpmEnd = rpm "spin speed at the end of an optional linear run-up, in rpm (= rpm: constant speed)";
+  parameter Real runUpStart = 0*s "start of the run-up";
+  parameter Real runUpDuration = 1*s "duration of the run-up from rpm to rpmEnd";
 
   // ---- rotor (thesis table 3.2, as printed) -----------------------------------------
   parameter Real mass = 19.6*lb "rotor mass";
@@ -143,6 +150,11 @@ model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic
     each kDC = kDC, each vMax = vSupply, each iMax = iLimit)
     "PWM power amplifiers and coils [yA, yB, zA, zB]";
 
+  // ---- spin speed: the input omega plus an optional run-up ramp (zero by default) ---------
+  Blocks.Sources.Ramp runUp(height = (rpmEnd - rpm)*rpm2radps, duration = runUpDuration,
+    startTime = runUpStart) "run-up from rpm to rpmEnd (rad/s added to the input omega)";
+  Blocks.Math.Add speed "spin speed Ω = omega + runUp (rad/s)";
+
   // ---- controller ----------------------------------------------------------------------
   // Sensor voltages [yA, yB, zA, zB] -> c.g. position ERRORS [Y, Z, θy, θz] (m, rad):
   // the inverse of YsA = Y + LsA·θz, YsB = Y − LsB·θz, ZsA = Z − LsA·θy, ZsB = Z + LsB·θy,
@@ -171,14 +183,16 @@ model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic
     "c.g. commands -> coil command voltages";
 
 equation
-  connect(omega, rotor.omega);
+  connect(omega, speed.u1);
+  connect(runUp.y, speed.u2);
+  connect(speed.y, rotor.omega);
   for k in 1:4 loop
     connect(rotor.sensorPosition[k], sensor[k].u);
     connect(rotor.phi, sensor[k].phi);
     connect(sensor[k].y, toCg.u[k]);
     connect(toCg.y[k], pd[k].u);
     connect(pd[k].y, notch[k].u);
-    connect(omega, notch[k].omega);
+    connect(speed.y, notch[k].omega);
     connect(notch[k].y, lead[k].u);
     connect(lead[k].y, toCoil.u[k]);
     connect(toCoil.y[k], amp[k].u);

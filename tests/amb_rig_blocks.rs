@@ -235,3 +235,44 @@ fn rig_blocks_do_not_allocate_while_evaluated() {
         assert!(y.iter().chain(&dx).all(|v| v.is_finite()));
     }
 }
+
+#[test]
+fn a_run_up_passes_the_critical_speeds() {
+    // 0 → 15,000 rpm in 1.5 s (slow against the modes' build-up time, ~1/(ζ·ω) = 25 ms):
+    // the unbalance orbit at sensor A peaks at the cylindrical critical speed (7,127 rpm,
+    // reached a little later on a run-up) and again near the conical one (12,056 rpm).
+    let m = load(&[("rpm", "0"), ("rpmEnd", "15000"), ("runUpDuration", "1.5")]);
+    let ts = simulate(m, 1.5, 1e-4);
+    let c = ts.column("sensorPosition[1]").unwrap();
+    let rpm_at = |t: f64| t / 1.5 * 15_000.0;
+    let peak_in = |lo: f64, hi: f64| {
+        ts.time
+            .iter()
+            .zip(c)
+            .filter(|(t, _)| rpm_at(**t) >= lo && rpm_at(**t) <= hi)
+            .fold((0.0, 0.0), |(bt, bv), (t, v)| {
+                if v.abs() > bv {
+                    (*t, v.abs())
+                } else {
+                    (bt, bv)
+                }
+            })
+    };
+    let (t1, a1) = peak_in(3_000.0, 10_000.0);
+    assert!(
+        (7_000.0..7_900.0).contains(&rpm_at(t1)),
+        "first peak at {} rpm",
+        rpm_at(t1)
+    );
+    let (t2, a2) = peak_in(10_000.0, 15_000.0);
+    assert!(
+        (11_900.0..13_500.0).contains(&rpm_at(t2)),
+        "second peak at {} rpm",
+        rpm_at(t2)
+    );
+    // Resonant: well above the response away from the criticals.
+    let (_, low) = peak_in(4_000.0, 4_500.0);
+    let (_, mid) = peak_in(10_000.0, 10_500.0);
+    assert!(a1 > 4.0 * low && a1 > 3.0 * mid, "{a1} vs {low}, {mid}");
+    assert!(a2 > 1.5 * mid, "{a2} vs {mid}");
+}
