@@ -106,7 +106,7 @@ impl FdJacobian {
             let cols = &self.groups[self.group_ptr[c]..self.group_ptr[c + 1]];
             for &j in cols {
                 let mut d = srur * y[j].abs().max(1.0 / ewt[j]);
-                if !(d > 0.0) || !d.is_finite() {
+                if d.is_nan() || d <= 0.0 || !d.is_finite() {
                     d = srur;
                 }
                 let yj = y[j] + d;

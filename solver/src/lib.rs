@@ -5,6 +5,9 @@
 //! The crate knows nothing of blocks, netlists or FMUs: it sees only a [`DaeSystem`].
 //! See `solver/README.md` for the method, the test problems and the benchmark table.
 
+// index loops mirror the formulas of the method; iterator chains would obscure them
+#![allow(clippy::needless_range_loop)]
+
 pub mod bdf;
 pub mod error;
 mod init;

@@ -44,7 +44,7 @@ impl Mass {
                         return Err(bad(format!("mass matrix entry ({r}, {c}) is not finite")));
                     }
                 }
-                tr.sort_by(|a, b| (a.1, a.0).cmp(&(b.1, b.0)));
+                tr.sort_by_key(|e| (e.1, e.0));
                 let mut out: Vec<(usize, usize, f64)> = Vec::with_capacity(tr.len());
                 for (r, c, v) in tr {
                     match out.last_mut() {

@@ -137,7 +137,6 @@ pub(crate) fn init_roots<S: DaeSystem>(
 pub(crate) fn check_step<S: DaeSystem>(
     s: &mut Bdf<S>,
     t_prev: f64,
-    t_stop: f64,
 ) -> Result<Option<RootEvent>, SolverError> {
     let nr = s.roots.nr;
     let tn = s.core.tn;
@@ -261,7 +260,6 @@ pub(crate) fn check_step<S: DaeSystem>(
         let sc = &mut s.roots.scratch;
         std::mem::swap(&mut s.roots.g_now, &mut sc.ghi);
     }
-    let _ = t_stop;
     let mut directions = Vec::with_capacity(fired.len());
     for &i in &fired {
         let d = -s.roots.refsign[i];
@@ -294,7 +292,7 @@ pub(crate) fn step_empty<S: DaeSystem>(
     s.core.nst += 1;
     s.stats.steps += 1;
     if s.roots.active() {
-        if let Some(ev) = check_step(s, t_prev, t_stop)? {
+        if let Some(ev) = check_step(s, t_prev)? {
             return Ok(StepOutcome::Root(ev));
         }
     }

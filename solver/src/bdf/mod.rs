@@ -161,7 +161,7 @@ fn validate_options(o: &Options, n: usize, t: f64) -> Result<Vec<f64>, SolverErr
             format!("atol[{i}] = {} must be finite and ≥ 0", atol[i]),
         ));
     }
-    if o.rtol == 0.0 && atol.iter().any(|&a| a == 0.0) {
+    if o.rtol == 0.0 && atol.contains(&0.0) {
         return Err(invalid(t, "rtol and atol are both zero for some component"));
     }
     if !(1..=5).contains(&o.max_order) {
@@ -244,7 +244,7 @@ impl<S: DaeSystem> Bdf<S> {
         let csc = if factor.is_dense() {
             Csc::full(n)
         } else {
-            let e = declared.as_ref().map(|v| v.as_slice()).unwrap_or(&[]);
+            let e = declared.as_deref().unwrap_or(&[]);
             Csc::from_entries(
                 n,
                 e.iter()
@@ -519,7 +519,7 @@ impl<S: DaeSystem> Bdf<S> {
         let t_prev = self.core.tn;
         self.one_step(t_stop)?;
         if track_roots {
-            if let Some(ev) = crate::roots::check_step(self, t_prev, t_stop)? {
+            if let Some(ev) = crate::roots::check_step(self, t_prev)? {
                 return Ok(StepOutcome::Root(ev));
             }
         }

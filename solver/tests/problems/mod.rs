@@ -2,7 +2,7 @@
 //! Jacobians and the published reference end values, shared by the tests and the
 //! `testset` benchmark example. Also the accuracy measures scd and mescd as the test
 //! set defines them.
-#![allow(dead_code)]
+#![allow(dead_code, clippy::needless_range_loop, clippy::excessive_precision)]
 
 use spindle_solver::{DaeSystem, JacobianSink, MassMatrix, Options, Tolerance};
 
