@@ -176,16 +176,6 @@ impl SpindleBackend {
     fn invalidate(&mut self) {
         self.outputs = None;
     }
-
-    fn y_now(&self) -> Vec<f64> {
-        match &self.phase {
-            Phase::Pending(s) => s.initial_values(),
-            Phase::Running(r) => (0..r.sim.unknowns().len())
-                .map(|i| r.state(i).unwrap_or(f64::NAN))
-                .collect(),
-            Phase::Empty => Vec::new(),
-        }
-    }
 }
 
 impl Backend for SpindleBackend {
@@ -359,10 +349,12 @@ impl Backend for SpindleBackend {
     }
 
     fn state(&mut self, i: usize) -> Result<f64, String> {
-        self.y_now()
-            .get(i)
-            .copied()
-            .ok_or_else(|| format!("no state {i}"))
+        let v = match &mut self.phase {
+            Phase::Pending(s) => s.initial_values().get(i).copied(),
+            Phase::Running(r) => r.state(i),
+            Phase::Empty => None,
+        };
+        v.ok_or_else(|| format!("no state {i}"))
     }
 
     fn start(&mut self, t0: f64, tolerance: Option<f64>, stop: Option<f64>) -> Result<(), String> {

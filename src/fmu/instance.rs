@@ -207,13 +207,17 @@ impl Instance {
     /// Sends a message to the importer's logger. Errors are always reported; other
     /// categories only with debug logging on and the category enabled.
     pub fn log(&self, status: fmi2Status, cat: Category, msg: &str) {
-        let wanted = cat == Category::StatusError
-            || (self.logging_on
-                && (self.categories[cat as usize] || self.categories[Category::All as usize]));
-        if !wanted {
-            return;
+        if self.wants(cat) {
+            log_to(&self.callbacks, &self.name, status, cat, msg);
         }
-        log_to(&self.callbacks, &self.name, status, cat, msg);
+    }
+
+    /// Whether messages of this category reach the logger (so that callers skip
+    /// formatting them otherwise).
+    pub fn wants(&self, cat: Category) -> bool {
+        cat == Category::StatusError
+            || (self.logging_on
+                && (self.categories[cat as usize] || self.categories[Category::All as usize]))
     }
 
     /// Logs `msg` as an error and returns `fmi2Error`.
@@ -376,14 +380,16 @@ impl Instance {
     ];
 
     fn get_value(&mut self, call: &str, vr: fmi2ValueReference, ty: VarType) -> Res<f64> {
-        let v = self.var(call, vr)?.clone();
-        if v.ty != ty {
+        let v = self.var(call, vr)?;
+        let (kind, vty) = (v.kind.clone(), v.ty);
+        if vty != ty {
+            let v = v.clone();
             return Err(self.fail(&format!(
                 "{call}: variable {} (value reference {vr}) is {:?}, not {:?}",
                 v.name, v.ty, ty
             )));
         }
-        let r = match v.kind {
+        let r = match kind {
             VarKind::Input(i) => Ok(self.backend.input(i)),
             VarKind::Output(i) => self.backend.output(i),
             VarKind::State(i) => self.backend.state(i),
@@ -396,7 +402,10 @@ impl Instance {
                 .model_param(index, element)
                 .ok_or_else(|| "no such parameter element".to_string()),
         };
-        r.map_err(|e| self.fail(&format!("{call}: {}: {e}", v.name)))
+        r.map_err(|e| {
+            let name = self.vars[vr as usize].name.clone();
+            self.fail(&format!("{call}: {name}: {e}"))
+        })
     }
 
     fn set_value(&mut self, call: &str, vr: fmi2ValueReference, ty: VarType, x: f64) -> Res {
@@ -553,11 +562,13 @@ impl Instance {
                 for e in self.backend.take_events() {
                     self.log(fmi2Status::fmi2OK, Category::Events, &e);
                 }
-                self.log(
-                    fmi2Status::fmi2OK,
-                    Category::Solver,
-                    &format!("step to t = {target}: {}", self.backend.stats()),
-                );
+                if self.wants(Category::Solver) {
+                    self.log(
+                        fmi2Status::fmi2OK,
+                        Category::Solver,
+                        &format!("step to t = {target}: {}", self.backend.stats()),
+                    );
+                }
                 Ok(fmi2Status::fmi2OK)
             }
             Err(StepError::Discard { message, last_time }) => {

@@ -59,7 +59,7 @@ pub struct Run {
     pub t_comm: f64,
     /// Stop time from `fmi2SetupExperiment`; no speculation without one.
     pub horizon: Option<f64>,
-    /// Indices into `System::variables` of the top-level outputs, then of the states.
+    /// Indices into `System::variables` of the top-level outputs.
     record: Option<Vec<usize>>,
     n_outputs: usize,
     spec: Option<Speculation>,
@@ -91,7 +91,10 @@ impl Run {
             .map(|v| v.name.as_str())
             .collect();
         let find = |n: &String| vars.iter().position(|v| v == n);
-        let record: Option<Vec<usize>> = output_names.iter().chain(state_names).map(find).collect();
+        // Only the outputs are recorded while integrating ahead (recording the states
+        // too costs a third more); reading a state materialises the exact state.
+        let _ = state_names;
+        let record: Option<Vec<usize>> = output_names.iter().map(find).collect();
         Self {
             t_comm: sim.t(),
             sim,
@@ -249,12 +252,13 @@ impl Run {
         }
     }
 
-    /// Continuous state `i` at the communication point.
-    pub fn state(&self, i: usize) -> Option<f64> {
-        match &self.spec {
-            Some(s) => s.table.columns.get(self.n_outputs + i).map(|c| c[s.row]),
-            None => self.sim.unknowns().get(i).copied(),
+    /// Continuous state `i` at the communication point (reading one while integrating
+    /// ahead brings the integrator back to an exact stop there first).
+    pub fn state(&mut self, i: usize) -> Option<f64> {
+        if self.spec.is_some() && self.materialise().is_err() {
+            return None;
         }
+        self.sim.unknowns().get(i).copied()
     }
 
     pub fn save(&mut self) -> Result<Vec<u8>, String> {

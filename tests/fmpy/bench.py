@@ -5,8 +5,9 @@ usage: python tests/fmpy/bench.py SPINDLE MODEL [REPEATS]
 SPINDLE is the CLI (use the release build, target/release/spindle). For the model's
 default communication step and for one 10x smaller, reports the best of REPEATS
 (default 3) wall times of:
-  native   `spindle simulate MODEL --interval DT --out FILE` (whole process: parse,
-           build, integrate, write the CSV);
+  native   `spindle simulate MODEL --interval DT --vars OUTPUTS --out FILE` (whole
+           process: parse, build, integrate, write the CSV of the same variables fmpy
+           records, the FMU's outputs); `all vars` records every variable (the default);
   fmpy     `fmpy.simulate_fmu(FMU, output_interval=DT)` (unpack, load, instantiate,
            step, record) in this Python process;
   exact    the same with SPINDLE_FMU_EXACT_STEPS=1 (an exact integrator stop at every
@@ -42,18 +43,22 @@ def main():
     dt0 = float(md.defaultExperiment.stepSize)
     stop = float(md.defaultExperiment.stopTime)
     print(f"model {model}: stop {stop} s, default step {dt0} s; export took {export_s:.3f} s")
-    print(f"{'step':>10} {'points':>8} {'native s':>9} {'fmpy s':>9} {'ratio':>6} {'exact s':>9} {'ratio':>6}")
+    outputs = ",".join(v.name for v in md.modelVariables if v.causality == "output")
+    print(f"{'step':>10} {'points':>8} {'all vars':>9} {'native s':>9} {'fmpy s':>9} {'ratio':>6} {'exact s':>9} {'ratio':>6}")
     for dt in (dt0, dt0 / 10):
         out = os.path.join(tmp, "native.csv")
-        native = best(lambda: subprocess.run(
+        native_all = best(lambda: subprocess.run(
             [spindle, "simulate", model, "--interval", repr(dt), "--out", out],
+            check=True, capture_output=True), repeats)
+        native = best(lambda: subprocess.run(
+            [spindle, "simulate", model, "--interval", repr(dt), "--vars", outputs, "--out", out],
             check=True, capture_output=True), repeats)
         fm = best(lambda: fmpy.simulate_fmu(fmu, output_interval=dt), repeats)
         os.environ["SPINDLE_FMU_EXACT_STEPS"] = "1"
         exact = best(lambda: fmpy.simulate_fmu(fmu, output_interval=dt), 1)
         del os.environ["SPINDLE_FMU_EXACT_STEPS"]
         n = round(stop / dt)
-        print(f"{dt:>10.3g} {n:>8} {native:>9.3f} {fm:>9.3f} {fm / native:>6.2f} {exact:>9.3f} {exact / native:>6.2f}")
+        print(f"{dt:>10.3g} {n:>8} {native_all:>9.3f} {native:>9.3f} {fm:>9.3f} {fm / native:>6.2f} {exact:>9.3f} {exact / native:>6.2f}")
 
 
 if __name__ == "__main__":
