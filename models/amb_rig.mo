@@ -10,6 +10,13 @@
 //
 // Axis order everywhere: stations [yA, yB, zA, zB]; c.g. axes [Y, Z, θy, θz].
 //
+// USE:
+//   spindle simulate models/amb_rig.mo --stop 0.2 --out amb.csv --plot amb.svg
+//   spindle campbell models/amb_rig.mo --speed rpm=0:50000:250 --plot campbell.svg
+//   spindle response models/amb_rig.mo --speed rpm=1000:50000:250 \
+//       --outputs coilCurrent[1],coilCurrent[2] \
+//       --orbit A=sensorPosition[1]:sensorPosition[3] --orbit B=sensorPosition[2]:sensorPosition[4]
+//
 // Sign convention: the ONE minus sign that makes the loop restoring is folded into the
 // sensor → c.g. matrix `toCg`: its outputs are position ERRORS (0 − measured position),
 // so every later stage (PD, notch, lead, c.g. → coil matrix, amplifier, Ki) has
