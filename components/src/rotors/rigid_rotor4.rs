@@ -715,4 +715,35 @@ mod tests {
         check_jacobian(b.as_ref(), 0.0, &x, &u, 1e-6);
         check_feedthrough(b.as_ref(), 0.0, &x, &u);
     }
+
+    #[test]
+    fn test_bench_free_rotor_spins_about_its_mass_centre() {
+        use crate::testbench::{Signal, TestBench};
+        // No bearing forces, static residual unbalance e (both planes in phase): the c.g.
+        // obeys m·Ÿ = m·e·Ω²·cos Ωt, m·Z̈ = m·e·Ω²·sin Ωt, so from rest
+        // Y = e·(1 − cos Ωt) and Z = e·(Ωt − sin Ωt).
+        let e = 1e-6;
+        let om = 3000.0;
+        let mut bench = TestBench::library("Rotors.RigidRotor4", &[("e", e)]).unwrap();
+        bench
+            .input("omega", Signal::constant(om))
+            .input("fBearing", Signal::constant(0.0))
+            .tolerance(1e-10, 1e-16)
+            .interval(1e-5);
+        let out = bench.run(0.01).unwrap();
+        for k in 1..=10 {
+            let t = k as f64 * 1e-3;
+            let y = e * (1.0 - (om * t).cos());
+            let z = e * (om * t - (om * t).sin());
+            assert!(
+                (out.at("cgPosition[1]", t) - y).abs() < 1e-4 * e,
+                "Y at {t}"
+            );
+            assert!(
+                (out.at("cgPosition[2]", t) - z).abs() < 1e-4 * e * om * t,
+                "Z at {t}"
+            );
+            assert!((out.at("phi", t) - om * t).abs() < 1e-9 * om * t);
+        }
+    }
 }
