@@ -35,36 +35,36 @@
 //                                 passes both critical speeds. (The spin speed is also
 //                                 the top-level input omega, e.g. for an FMU master.)
 //
-// CONTROLLER GAINS (provisional; the Campbell analysis owns the final tuning). Kp and Kd
-// are not published. Each c.g. axis is a PD with roll-off: command = (Kp/(τc·s+1) +
-// Kd·s/(τc·s+1)²)·error, τc = 1/(2π·fc). Through toCoil, amplifier (kDC A/V) and Ki, a
-// command Vy produces the net force Ki_t·kDC·Vy, and a command Vθ the net moment
-// Ki_r·kDC·Vθ, with Ki_t = (KiA·LmB + KiB·LmA)/(LmA+LmB) = 40.18 N/A and
-// Ki_r = (KiA·LmA + KiB·LmB)/(LmA+LmB) = 40.33 N·m/(A·m). Static-stiffness start:
-//   cylindrical: k_net = Ki_t·kDC·Kp_trans − (KsA+KsB) = m·ω²,  ω = 7,127 rpm = 746.3 rad/s
-//                ⇒ Kp_trans = (8.8904·746.3² + 2.2872e6)/40.18 = 1.8018e5 V/m
-//   conical (forward whirl crosses 1× where It·Ω² − Ip·Ω² = k_θ,net, Ω = 12,056 rpm):
-//                k_θ,net = Ki_r·kDC·Kp_tilt − (KsA·LmA² + KsB·LmB²) = (It − Ip)·Ω²
-//                ⇒ Kp_tilt = (0.036609·1262.5² + 17328)/40.33 = 1876.3 V·m/rad
-//   damping: Kd = 2·ζ·(modal inertia)·ω/Ki with ζ = 0.1: Kd_trans = 2·0.1·m·746.3/Ki_t =
-//            33.03 V·s/m, Kd_tilt = 2·0.1·It·1262.5/Ki_r = 0.3479 V·m·s/rad.
-// With those, the closed-loop eigenvalues (sensor, amplifier and roll-off lags, lead and
-// the KsA·LmA ≠ KsB·LmB coupling included) put the forward critical speeds at 7,194
-// and 12,380 rpm; two fixed-point steps scaling the net stiffness by (target/found)²
-// gave the values below, which put them at 7,127 and 12,056 rpm (our own eigenvalue
-// check, to ±1 rpm; `spindle campbell` finds 7,127.2 and 12,056.0 rpm). Stable from 0 to
-// 50,000 rpm without the notch; least-damped rotor mode the forward conical at 50,000 rpm
-// (2,303 rad/s, ζ ≈ 0.05). The gyroscopically stiffened forward conical mode loses
-// stability near 175,000 rpm (phase lag of sensors, roll-offs and amplifiers at ~1.2 kHz)
-// — far above the 50,000 rpm rating and the first bending mode (60,679 rpm), where this
-// rigid-rotor model no longer applies anyway.
-//
+// CONTROLLER GAINS. Kp and Kd are not published; the values below were found with the
+// Campbell analysis (src/analysis/tune.rs; the procedure is the ignored test
+// `tune_gains_for_the_thesis_critical_speeds` in tests/amb_rig_analysis.rs). Each c.g.
+// axis is a PD with roll-off: command = (Kp/(τc·s+1) + Kd·s/(τc·s+1)²)·error,
+// τc = 1/(2π·fc). Through toCoil, amplifier (kDC A/V) and Ki, a command Vy produces the
+// net force Ki_t·kDC·Vy and a command Vθ the net moment Ki_r·kDC·Vθ, Ki_t = 40.18 N/A,
+// Ki_r = 40.33 N·m/(A·m).
+//   1. Start from a static-stiffness estimate: the net stiffness places the cylindrical
+//      mode at ω = 7,127 rpm (k_net = Ki_t·kDC·Kp_trans − (KsA+KsB) = m·ω²) and the
+//      forward conical whirl on the 1× line at 12,056 rpm (k_θ,net = (It − Ip)·Ω²):
+//      Kp_trans ≈ 1.80e5 V/m, Kp_tilt ≈ 1876 V·m/rad, Kd from ζ = 0.1 ignoring lags.
+//   2. Newton's method on log(Kp_trans, Kd_trans, Kp_tilt, Kd_tilt), finite-difference
+//      Jacobian, four targets from the closed-loop eigenvalues (sensor, roll-off,
+//      amplifier and lead lags and the KsA·LmA ≠ KsB·LmB coupling all included):
+//      forward cylindrical critical speed 7,127 rpm, forward conical 12,056 rpm, and the
+//      damping ratio ζ = 0.10 of each of these modes at its critical speed (each
+//      critical speed by the secant method on ω_d(Ω) − Ω of the forward mode near it).
+//      Converged in 4 steps to the values below (residual < 1e-7).
+// Result (`spindle campbell models/amb_rig.mo --speed rpm=0:50000:250`): forward
+// critical speeds 7,127.0 rpm (cylindrical, ζ = 0.100) and 12,056.0 rpm (conical,
+// ζ = 0.100); backward crossings 7,126.8 and 8,294.5 rpm; every eigenvalue in the left
+// half-plane from 0 to 50,000 rpm without the notch; least-damped loop mode the forward
+// conical whirl at 50,000 rpm (368.5 Hz, ζ = 0.070). (The step-1 values without the
+// lags gave ζ ≈ 0.06 at the criticals, the lags eating the derivative action.)
 // NOTCH: with useNotch = true the controller has no stiffness near the spin frequency,
 // so at low speed (where Ω is near or below the rigid-body modes) the negative bearing
 // stiffness wins: with notchQ = 20 the loop is unstable below about 15,300 rpm and
 // stable from 15,500 to 50,000 rpm (the thesis operating range is 20,000–50,000 rpm).
 // Use it only there (notchQ = 10 moves the limit to ≈ 19,800 rpm, 5 to ≈ 30,000 rpm).
-model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic bearings, eddy-current sensors, MIMO PD control on the c.g. coordinates with optional spin-speed notch and lead, PWM amplifiers. Variants by parameter: useNotch, runoutTIR, usePLM, plmPhase, eResidual, nonlinearBearings. Provisional gains from a static-stiffness argument (net stiffness of the cylindrical and conical modes placing them at 7,127 and 12,056 rpm), refined by scaling to the closed-loop eigenvalues; see the comments at the top of the file."
+model AmbRig "Preuss PLM rig (thesis fig. 3.1): rigid rotor on two magnetic bearings, MIMO PD control. Variants by parameter: useNotch, runoutTIR, usePLM and plmPhase, eResidual, nonlinearBearings, rpmEnd (run-up). Provisional gains from a static-stiffness argument placing the criticals at 7,127 and 12,056 rpm, derivation in the file header"
 
   // ---- operating point -------------------------------------------------------------
   parameter Real rpm = 30000 "spin speed of the default run and the analyses, in rpm (start value of the input omega)";
@@ -117,10 +117,10 @@ model AmbRig "Preuss PLM test rig (thesis fig. 3.1): rigid rotor on two magnetic
 
   // ---- controller ---------------------------------------------------------------------
   parameter Real fc = 3000*Hz "controller roll-off frequency (P and D stages)";
-  parameter Real kpTrans = 1.77925e5 "proportional gain, translational axes Y and Z (V/m; plain number: signal blocks are unitless)";
-  parameter Real kdTrans = 33.03 "derivative gain, translational axes (V.s/m)";
-  parameter Real kpTilt = 1802.59 "proportional gain, tilt axes θy and θz (V.m/rad)";
-  parameter Real kdTilt = 0.3479 "derivative gain, tilt axes (V.m.s/rad)";
+  parameter Real kpTrans = 1.776952e5 "proportional gain, translational axes Y and Z (V/m; plain number: signal blocks are unitless)";
+  parameter Real kdTrans = 46.5826 "derivative gain, translational axes (V.s/m)";
+  parameter Real kpTilt = 1792.184 "proportional gain, tilt axes θy and θz (V.m/rad)";
+  parameter Real kdTilt = 0.424578 "derivative gain, tilt axes (V.m.s/rad)";
   parameter Real fLeadZero = 1000*Hz "lead compensator zero (not given in the thesis; ≈ 20 deg of lead near 1.7 kHz against the sensor and amplifier lags)";
   parameter Real fLeadPole = 3000*Hz "lead compensator pole (not given in the thesis)";
   parameter Boolean useNotch = false "synchronous notch at the spin speed in every c.g. axis";
