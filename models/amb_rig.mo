@@ -61,10 +61,11 @@
 // lags gave ζ ≈ 0.06 at the criticals, the lags eating the derivative action.)
 // NOTCH: with useNotch = true the controller has no stiffness near the spin frequency,
 // so at low speed (where Ω is near or below the rigid-body modes) the negative bearing
-// stiffness wins: with notchQ = 20 the loop is unstable below about 15,300 rpm and
-// stable from 15,500 to 50,000 rpm (the thesis operating range is 20,000–50,000 rpm).
-// Use it only there (notchQ = 10 moves the limit to ≈ 19,800 rpm, 5 to ≈ 30,000 rpm).
-model AmbRig "Preuss PLM rig (thesis fig. 3.1): rigid rotor on two magnetic bearings, MIMO PD control. Variants by parameter: useNotch, runoutTIR, usePLM and plmPhase, eResidual, nonlinearBearings, rpmEnd (run-up). Provisional gains from a static-stiffness argument placing the criticals at 7,127 and 12,056 rpm, derivation in the file header"
+// stiffness wins: with notchQ = 20 and the gains above the loop is unstable below about
+// 14,400 rpm and stable from 14,400 to 50,000 rpm (the thesis operating range is
+// 20,000–50,000 rpm). Use it only there (notchQ = 10 moves the limit to ≈ 17,000 rpm,
+// 5 to ≈ 23,000 rpm; found with `spindle campbell … -p useNotch=true`).
+model AmbRig "Preuss PLM rig (thesis fig. 3.1): rigid rotor on two magnetic bearings, MIMO PD control. Variants by parameter: useNotch, runoutTIR, usePLM and plmPhase, eResidual, nonlinearBearings, rpmEnd (run-up). PD gains placed with the Campbell analysis (Newton on the four gains): forward critical speeds 7,127 rpm (cylindrical) and 12,056 rpm (conical), each with damping ratio 0.10, stable 0-50,000 rpm; derivation in the file header"
 
   // ---- operating point -------------------------------------------------------------
   parameter Real rpm = 30000 "spin speed of the default run and the analyses, in rpm (start value of the input omega)";
