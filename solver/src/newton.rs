@@ -26,7 +26,13 @@ const RATEMAX: f64 = 0.9;
 /// the test set for no gain in accuracy. G itself is still reused across steps.
 pub(crate) const MSBJ_ANALYTIC: usize = 0;
 pub(crate) const MSBJ_FD: usize = 0;
-/// Steps after which G is refactorised even if cj has not drifted.
+/// Steps after which G is refactorised even if cj has not drifted. IDA has no such
+/// limit; without it our step sequences reproduce IDA's on the test set exactly (HIRES
+/// 100/230/505 steps, VDPOL 507/884/1886 at rtol 1e-4/1e-6/1e-8), but on the transistor
+/// amplifier, whose J changes by orders of magnitude within a few steps, a G kept for
+/// hundreds of steps let Newton accept under-converged iterates: 5006 error-test failures
+/// in 9513 steps instead of 567 in 5091 with the limit. The limit costs a few extra LUs
+/// on the test set (accuracy there stays within ±0.4 digit of IDA's).
 pub(crate) const MSBP: usize = 20;
 
 pub(crate) enum Failure {
