@@ -172,6 +172,11 @@ fn bouncing_ball_impact_times() {
                     ev.t,
                     ev.t - t_exact
                 );
+                eprintln!(
+                    "impact {impacts}: t = {} (exact {t_exact}, diff {:e})",
+                    ev.t,
+                    ev.t - t_exact
+                );
                 let vy = s.y()[1];
                 s.reinit(ev.t, &[0.0, -e * vy]).unwrap();
                 v *= e;

@@ -58,6 +58,7 @@ fn ida_roberts_dns_both_roots_and_final_value() {
             StepOutcome::Stepped => unreachable!(),
         }
     }
+    eprintln!("roots: {roots:?}, y(4e10) = {:?}, {:?}", s.y(), s.stats());
     assert_eq!(roots.len(), 2, "{roots:?}");
     // y3 reaches 0.01 rising at 0.26402 (IDA), y1 falls to 1e-4 at 2.0788e7 (IDA)
     assert_eq!(roots[0].fired, vec![1]);
