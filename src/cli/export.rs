@@ -24,7 +24,7 @@ pub const RUNTIME_ENV: &str = "SPINDLE_FMU_RUNTIME";
 $SPINDLE_FMU_RUNTIME if set, else libspindle.so next to this executable or in deps/ \
 next to it, the newer of the two (where `cargo build`, `cargo run` and `cargo test` put it).\n\n\
 Examples:\n  spindle export models/amb_rig.mo -o amb_rig.fmu\n  \
-spindle export models/mass_spring_damper.mo -o msd.fmu -p mass.m=2 --interface inputs,outputs\n  \
+spindle export models/mass_spring_damper.mo -o msd.fmu -p m=2 --interface inputs,outputs\n  \
 spindle export --block Sensors.EddyCurrent -o sensor.fmu"
 )]
 pub struct ExportArgs {
