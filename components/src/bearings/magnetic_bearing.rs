@@ -257,9 +257,9 @@ mod tests {
         for r in 0..8 {
             for c in 0..8 {
                 let mut v = jr.get(ny + r, 5 + c);
-                for s in 0..4 {
+                for (s, bearing) in bearings.iter().enumerate() {
                     let mut jb = DenseJac::new(1, 0, 2);
-                    bearings[s].jacobian(0.0, &[], &[0.0, 0.0], &mut jb);
+                    bearing.jacobian(0.0, &[], &[0.0, 0.0], &mut jb);
                     // f_s = ∂f/∂x · bearingPosition_s
                     v += jr.get(ny + r, 1 + s) * jb.get(0, 1) * jr.get(s, 5 + c);
                 }
