@@ -308,3 +308,55 @@ fn time_simulation_agrees_with_the_harmonic_solution_at_30000_rpm() {
         );
     }
 }
+
+/// The tuning procedure behind the gains shipped in `models/amb_rig.mo` (run by hand:
+/// `cargo test --release --test amb_rig_analysis -- --ignored --nocapture`): Newton on
+/// the four PD gains (log scale) so that the forward cylindrical and conical critical
+/// speeds are 7,127 and 12,056 rpm with damping ratio ZETA there, each critical speed
+/// found by the secant method on ω_d(Ω) − Ω of the forward mode near it.
+#[test]
+#[ignore]
+fn tune_gains_for_the_thesis_critical_speeds() {
+    use spindle::analysis::campbell::CampbellPoint;
+    use spindle::analysis::tune::{place, Target};
+    const ZETA: f64 = 0.1;
+    let names = ["kpTrans", "kdTrans", "kpTilt", "kdTilt"];
+    let eval = |g: &[f64], rpm: f64| -> Result<CampbellPoint, String> {
+        let list: Vec<(String, String)> = names
+            .iter()
+            .zip(g)
+            .map(|(n, v)| (n.to_string(), format!("{v:?}")))
+            .collect();
+        let refs: Vec<(&str, &str)> = list.iter().map(|(a, b)| (a.as_str(), b.as_str())).collect();
+        let s = sweep(vec![rpm], &refs);
+        s.modal_at(rpm, "", None)
+    };
+    let start = [1.77925e5, 33.03, 1802.59, 0.3479];
+    let targets = [
+        Target::Critical {
+            guess: 7127.0,
+            speed: 7127.0,
+        },
+        Target::Damping {
+            guess: 7127.0,
+            zeta: ZETA,
+        },
+        Target::Critical {
+            guess: 12056.0,
+            speed: 12056.0,
+        },
+        Target::Damping {
+            guess: 12056.0,
+            zeta: ZETA,
+        },
+    ];
+    let pl = place(&eval, &start, &targets, 1e-7).unwrap();
+    eprintln!(
+        "gains {names:?} = {:?} ({} Newton steps)",
+        pl.params, pl.iterations
+    );
+    for c in &pl.crossings {
+        eprintln!("  critical {:.2} rpm, ζ = {:.4}", c.speed, c.zeta);
+    }
+    assert!(pl.residual < 1e-6);
+}

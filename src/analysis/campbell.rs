@@ -93,10 +93,18 @@ impl CampbellResult {
     pub fn stable(&self) -> bool {
         self.max_real < 0.0
     }
-    /// The oscillatory tracks of the feedback loop sorted by mean frequency, at most `n`.
+    /// The resonant tracks of the feedback loop (oscillatory, damping ratio below 1/√2
+    /// somewhere in the sweep) sorted by mean frequency, at most `n`.
     pub fn lowest_modes(&self, n: usize) -> Vec<usize> {
         let mut idx: Vec<usize> = (0..self.tracks.len())
-            .filter(|&k| self.tracks[k].oscillatory && self.tracks[k].in_loop)
+            .filter(|&k| {
+                let t = &self.tracks[k];
+                t.oscillatory
+                    && t.in_loop
+                    && t.lambda
+                        .iter()
+                        .any(|l| l.im > 0.0 && -l.re / l.norm() < std::f64::consts::FRAC_1_SQRT_2)
+            })
             .collect();
         idx.sort_by(|&a, &b| {
             self.tracks[a]

@@ -28,9 +28,18 @@
 //!   powers of 2, as LAPACK `gebal`); the state units of a rotor model (µm, A, V, rad)
 //!   span many decades and balancing makes both the eigenvalues and the eigenvector
 //!   comparisons unit-independent.
+//! * **Loop and outside modes** ([`modal::loop_states`]): the strongly connected
+//!   components of the influence graph of `A` that hold rotor coordinates (whirl-pair
+//!   states) form the loop; the other states (an unused notch, a filter feeding nothing
+//!   back) form triangular blocks. Eigenvalues of both are computed per block (exactly
+//!   the eigenvalues of `A`); all count for stability, but mode lists, the least-damped
+//!   mode and critical speeds use the loop modes. A mode counts as oscillatory when
+//!   `Im λ > 10⁻³·|λ|`, and a 1× crossing is a critical speed only when the mode's
+//!   damping ratio there is below 1/√2 (no resonant peak above that).
 //! * **Tracking** ([`campbell`]): between neighbouring speeds eigenvalues are matched by an
 //!   optimal assignment (Hungarian method) on the cost `1 − MAC + |Δλ|/(|λ₁|+|λ₂|)`, with
-//!   the MAC computed on balanced eigenvectors.
+//!   the MAC computed on balanced eigenvectors; a mode left unmatched (cost above 1.5)
+//!   ends its track and starts a new one, so the set of modes may change with speed.
 //! * **Whirl** ([`modal::whirl_measure`]): for each displacement pair (`Y`,`Z`) and tilt pair
 //!   (`θy`,`θz`) the eigenvector gives `s = −2·Im(conj(v_Y)·v_Z)/(|v_Y|²+|v_Z|²)`, +1 for a
 //!   circular orbit turning from +Y to +Z (forward for spin about +X), −1 backward.

@@ -57,9 +57,10 @@ pub struct Mode {
     /// Name of the state with the largest balanced component (among the whirl-pair
     /// states when there are any).
     pub dominant_state: String,
-    /// Share of the (balanced) eigenvector in the states of the feedback loop (the
-    /// largest strongly connected set of states, see [`loop_states`]); modes of filter
-    /// states outside every loop (e.g. a transparent notch) have ≈ 0.
+    /// 1 for an eigenvalue of the feedback loop (the strongly connected sets of states
+    /// holding rotor coordinates, see [`loop_states`]), 0 for one of the states outside it (e.g. a
+    /// transparent notch). The eigenvector of a loop mode is given on the loop states,
+    /// that of an outside mode on the outside states.
     pub loop_share: f64,
 }
 
@@ -78,12 +79,13 @@ impl Mode {
 /// See [`Mode::is_oscillatory`].
 pub const OSC_RATIO: f64 = 1e-3;
 
-/// The states of the largest strongly connected component of the influence graph of
-/// `A` (edge j → i when `A[i][j]` is not a structural zero), among `kept`. In a
-/// closed-loop model this is the loop through plant, sensors, controller and actuators;
-/// states outside it (filters in open measurement chains, an unused notch) form
-/// triangular blocks whose eigenvalues do not interact with the loop.
-pub fn loop_states(lin: &LinearModel, kept: &[usize]) -> Vec<bool> {
+/// The states of the strongly connected components of the influence graph of `A` (edge
+/// j → i when `A[i][j]` is not a structural zero), among `kept`, that contain a rotor
+/// coordinate (a whirl-pair state; `pairs` index into `kept`). In a closed-loop model
+/// this is the loop through rotor, sensors, controller and actuators; the other states
+/// (filters in open measurement chains, an unused notch) form triangular blocks whose
+/// eigenvalues do not interact with the loop. Without whirl pairs every state counts.
+pub fn loop_states(lin: &LinearModel, kept: &[usize], pairs: &[(usize, usize)]) -> Vec<bool> {
     let n = kept.len();
     // Tarjan's algorithm, iterative.
     let adj: Vec<Vec<usize>> = (0..n)
@@ -142,16 +144,15 @@ pub fn loop_states(lin: &LinearModel, kept: &[usize]) -> Vec<bool> {
             }
         }
     }
-    let mut size = vec![0usize; ncomp];
-    for &c in &comp {
-        size[c] += 1;
+    if pairs.is_empty() {
+        return vec![true; n];
     }
-    let big = (0..ncomp).max_by_key(|&c| size[c]);
-    match big {
-        Some(b) if size[b] > 1 => comp.iter().map(|&c| c == b).collect(),
-        // No loop at all: every state counts.
-        _ => vec![true; n],
+    let mut rotor_comp = vec![false; ncomp];
+    for &(a, b) in pairs {
+        rotor_comp[comp[a]] = true;
+        rotor_comp[comp[b]] = true;
     }
+    comp.iter().map(|&c| rotor_comp[c]).collect()
 }
 
 /// The modes of a linear model after exclusion of clock and rigid-body states.
@@ -176,9 +177,9 @@ impl ModalResult {
             .map(|m| m.lambda.re)
             .fold(f64::NEG_INFINITY, f64::max)
     }
-    /// The mode with the smallest damping ratio (oscillatory or real).
+    /// The mode of the feedback loop with the smallest damping ratio (oscillatory or real).
     pub fn least_damped(&self) -> Option<&Mode> {
-        self.modes.iter().min_by(|a, b| {
+        self.modes.iter().filter(|m| m.in_loop()).min_by(|a, b| {
             a.zeta
                 .partial_cmp(&b.zeta)
                 .unwrap_or(std::cmp::Ordering::Equal)
@@ -361,34 +362,47 @@ pub fn modes(
         None => detect_whirl_pairs(&names),
     };
     let n = kept.len();
-    let mut ab = Mat::from_fn(n, n, |i, j| lin.a[(kept[i], kept[j])]);
-    if ab.col_iter().any(|c| c.iter().any(|v| !v.is_finite())) {
+    if (0..n).any(|i| (0..n).any(|j| !lin.a[(kept[i], kept[j])].is_finite())) {
         return Err("the state matrix has non-finite entries".into());
     }
-    let d = balance(&mut ab);
-    let in_loop = loop_states(lin, &kept);
+    // The loop block and the rest are decoupled triangular blocks (see `loop_states`):
+    // their eigenvalues are computed separately, exactly, which also keeps repeated
+    // eigenvalues of one block (four identical notches) from mixing into the other.
+    let in_loop = loop_states(lin, &kept, &pairs);
     let mut out = Vec::with_capacity(n);
-    if n > 0 {
+    for part in [true, false] {
+        let idx: Vec<usize> = (0..n).filter(|&i| in_loop[i] == part).collect();
+        let m = idx.len();
+        if m == 0 {
+            continue;
+        }
+        let mut ab = Mat::from_fn(m, m, |i, j| lin.a[(kept[idx[i]], kept[idx[j]])]);
+        let d = balance(&mut ab);
         let eig = ab
             .eigen()
             .map_err(|e| format!("eigendecomposition failed: {e:?}"))?;
         let s = eig.S();
         let u = eig.U();
-        for k in 0..n {
+        let block_pairs: Vec<(usize, usize)> = pairs
+            .iter()
+            .copied()
+            .filter(|&(a, b)| in_loop[a] == part && in_loop[b] == part)
+            .collect();
+        for k in 0..m {
             let lambda = s.column_vector()[k];
-            let mut bal: Vec<c64> = (0..n).map(|i| u[(i, k)]).collect();
-            let norm = bal.iter().map(|c| c.norm_sqr()).sum::<f64>().sqrt();
-            if norm > 0.0 {
-                for c in bal.iter_mut() {
-                    *c /= norm;
-                }
+            let mut bal = vec![c64::new(0.0, 0.0); n];
+            let mut vector = vec![c64::new(0.0, 0.0); n];
+            let norm = (0..m).map(|i| u[(i, k)].norm_sqr()).sum::<f64>().sqrt();
+            let norm = if norm > 0.0 { norm } else { 1.0 };
+            for (i, &g) in idx.iter().enumerate() {
+                bal[g] = u[(i, k)] / norm;
+                vector[g] = bal[g] * d[i];
             }
-            let vector: Vec<c64> = (0..n).map(|i| bal[i] * d[i]).collect();
             // Dominant state: among the whirl-pair states when there are any (the rotor's
             // coordinates name a rotor mode better than a filter state does).
-            let pair_states: Vec<usize> = pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
+            let pair_states: Vec<usize> = block_pairs.iter().flat_map(|&(a, b)| [a, b]).collect();
             let candidates: Vec<usize> = if pair_states.is_empty() {
-                (0..n).collect()
+                idx.clone()
             } else {
                 pair_states
             };
@@ -410,12 +424,8 @@ pub fn modes(
                 0.0
             };
             let osc = lambda.im.abs() > OSC_RATIO * omega_n;
-            let loop_share = (0..n)
-                .filter(|&i| in_loop[i])
-                .map(|i| bal[i].norm_sqr())
-                .sum::<f64>();
             let wm = if osc {
-                whirl_measure(&vector, &bal, &pairs, spin_sign)
+                whirl_measure(&vector, &bal, &block_pairs, spin_sign)
             } else {
                 None
             };
@@ -436,7 +446,7 @@ pub fn modes(
                     Whirl::None
                 },
                 dominant_state: dom,
-                loop_share,
+                loop_share: if part { 1.0 } else { 0.0 },
             });
         }
     }

@@ -319,11 +319,19 @@ impl Chart {
                 ser.color, ser.width
             );
         }
+        let mut placed: Vec<(f64, f64)> = Vec::new();
         for m in &self.markers {
             if !(m.x.is_finite() && m.y.is_finite()) {
                 continue;
             }
             let (x, y) = (sx(m.x), sy(m.y));
+            // Labels of markers that nearly coincide are stacked instead of overprinted.
+            let stacked = placed
+                .iter()
+                .filter(|(px, py)| (px - x).abs() < 60.0 && (py - y).abs() < 14.0)
+                .count();
+            placed.push((x, y));
+            let y_label = y - 7.0 - 15.0 * stacked as f64;
             let _ = writeln!(
                 s,
                 r##"<circle cx="{x:.2}" cy="{y:.2}" r="5" fill="none" stroke="{}" stroke-width="2"/>"##,
@@ -333,7 +341,7 @@ impl Chart {
                 s,
                 r##"<text x="{:.2}" y="{:.2}" font-size="12" fill="#000">{}</text>"##,
                 x + 7.0,
-                y - 7.0,
+                y_label,
                 esc(&m.label)
             );
         }

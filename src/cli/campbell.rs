@@ -127,6 +127,10 @@ pub fn report(res: &CampbellResult, param: &str, unit: &str, n_modes: usize) -> 
     let shown = res.lowest_modes(n_modes);
     let _ = writeln!(
         s,
+        "  resonant modes of the loop (damping ratio below 1/√2 somewhere), lowest first:"
+    );
+    let _ = writeln!(
+        s,
         "  mode  whirl      f_d at {first} (Hz)  f_d at {last} (Hz)  min ζ    dominant state"
     );
     for (k, &t) in shown.iter().enumerate() {
