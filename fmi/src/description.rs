@@ -985,18 +985,26 @@ fn legal_combination(c: Causality, v: Variability, i: Option<Initial>) -> bool {
     use Causality as C;
     use Initial as I;
     use Variability as V;
-    match (c, v, i) {
-        (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact)) => true,
-        (C::CalculatedParameter, V::Fixed | V::Tunable, Some(I::Calculated | I::Approx)) => true,
-        (C::Input, V::Discrete | V::Continuous, None) => true,
-        (C::Output, V::Constant, Some(I::Exact)) => true,
-        (C::Output, V::Discrete | V::Continuous, Some(_)) => true,
-        (C::Local, V::Constant, Some(I::Exact)) => true,
-        (C::Local, V::Fixed | V::Tunable, Some(I::Calculated | I::Approx)) => true,
-        (C::Local, V::Discrete | V::Continuous, Some(_)) => true,
-        (C::Independent, V::Continuous, None) => true,
-        _ => false,
-    }
+    matches!(
+        (c, v, i),
+        (C::Parameter, V::Fixed | V::Tunable, Some(I::Exact))
+            | (
+                C::CalculatedParameter,
+                V::Fixed | V::Tunable,
+                Some(I::Calculated | I::Approx)
+            )
+            | (C::Input, V::Discrete | V::Continuous, None)
+            | (C::Output, V::Constant, Some(I::Exact))
+            | (C::Output, V::Discrete | V::Continuous, Some(_))
+            | (C::Local, V::Constant, Some(I::Exact))
+            | (
+                C::Local,
+                V::Fixed | V::Tunable,
+                Some(I::Calculated | I::Approx)
+            )
+            | (C::Local, V::Discrete | V::Continuous, Some(_))
+            | (C::Independent, V::Continuous, None)
+    )
 }
 
 /// Whether `name` follows `variableNamingConvention="structured"`: dotted identifiers,

@@ -74,6 +74,7 @@ pub type Factory = Box<dyn Fn() -> Result<Box<dyn Backend>, String> + Send>;
 // ---------------------------------------------------------------------------------
 // The real backend.
 
+#[allow(clippy::large_enum_variant)] // one per instance; the pending system moves into the run
 enum Phase {
     /// Before `fmi2ExitInitializationMode`: the built system, not yet integrating.
     Pending(System),

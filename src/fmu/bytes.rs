@@ -67,7 +67,7 @@ macro_rules! ser_num {
     )*};
 }
 
-impl<'a> ser::Serializer for &'a mut Ser {
+impl ser::Serializer for &mut Ser {
     type Ok = ();
     type Error = Error;
     type SerializeSeq = Self;
@@ -178,7 +178,7 @@ impl<'a> ser::Serializer for &'a mut Ser {
 
 macro_rules! compound {
     ($tr:ident, $m:ident $(, $key:ident)?) => {
-        impl<'a> ser::$tr for &'a mut Ser {
+        impl ser::$tr for &mut Ser {
             type Ok = ();
             type Error = Error;
             fn $m<T: Serialize + ?Sized>(&mut self, $($key: &'static str,)? v: &T) -> Result<()> {
@@ -198,7 +198,7 @@ compound!(SerializeTupleVariant, serialize_field);
 compound!(SerializeStruct, serialize_field, key);
 compound!(SerializeStructVariant, serialize_field, key);
 
-impl<'a> ser::SerializeMap for &'a mut Ser {
+impl ser::SerializeMap for &mut Ser {
     type Ok = ();
     type Error = Error;
     fn serialize_key<T: Serialize + ?Sized>(&mut self, k: &T) -> Result<()> {
@@ -251,7 +251,7 @@ macro_rules! de_num {
     )*};
 }
 
-impl<'de, 'a> de::Deserializer<'de> for &'a mut De<'de> {
+impl<'de> de::Deserializer<'de> for &mut De<'de> {
     type Error = Error;
 
     fn deserialize_any<V: Visitor<'de>>(self, _: V) -> Result<V::Value> {
@@ -368,7 +368,7 @@ struct Counted<'a, 'de> {
     left: usize,
 }
 
-impl<'de, 'a> de::SeqAccess<'de> for Counted<'a, 'de> {
+impl<'de> de::SeqAccess<'de> for Counted<'_, 'de> {
     type Error = Error;
     fn next_element_seed<T: DeserializeSeed<'de>>(&mut self, seed: T) -> Result<Option<T::Value>> {
         if self.left == 0 {
@@ -382,7 +382,7 @@ impl<'de, 'a> de::SeqAccess<'de> for Counted<'a, 'de> {
     }
 }
 
-impl<'de, 'a> de::MapAccess<'de> for Counted<'a, 'de> {
+impl<'de> de::MapAccess<'de> for Counted<'_, 'de> {
     type Error = Error;
     fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>> {
         if self.left == 0 {
@@ -396,7 +396,7 @@ impl<'de, 'a> de::MapAccess<'de> for Counted<'a, 'de> {
     }
 }
 
-impl<'de, 'a> de::EnumAccess<'de> for &'a mut De<'de> {
+impl<'de> de::EnumAccess<'de> for &mut De<'de> {
     type Error = Error;
     type Variant = Self;
     fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Result<(V::Value, Self)> {
@@ -406,7 +406,7 @@ impl<'de, 'a> de::EnumAccess<'de> for &'a mut De<'de> {
     }
 }
 
-impl<'de, 'a> de::VariantAccess<'de> for &'a mut De<'de> {
+impl<'de> de::VariantAccess<'de> for &mut De<'de> {
     type Error = Error;
     fn unit_variant(self) -> Result<()> {
         Ok(())

@@ -4,6 +4,9 @@
 //! importer's logger. Nothing is ever written to stdout.
 
 #![allow(non_snake_case)]
+// These are the C ABI: callers are C importers, every pointer is checked for NULL and
+// used only as the standard allows; marking them `unsafe` would change nothing for C.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use std::cell::{Cell, RefCell};
 use std::ffi::CStr;
@@ -62,7 +65,7 @@ fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
 /// `c` is null or a pointer returned by `fmi2Instantiate` (possibly freed: the magic
 /// number is cleared on free, which catches most double frees).
 unsafe fn instance<'a>(c: fmi2Component) -> Option<&'a mut Instance> {
-    if c.is_null() || (c as usize) % std::mem::align_of::<Instance>() != 0 {
+    if c.is_null() || !(c as usize).is_multiple_of(std::mem::align_of::<Instance>()) {
         return None;
     }
     // SAFETY: per the contract above.

@@ -2,13 +2,15 @@
 //! `binaries/linux64/<modelIdentifier>.so` of every FMU that `spindle export` writes:
 //! at `fmi2Instantiate` it reads `resources/spindle.json` and the model text next to
 //! it, builds the same system as `spindle simulate` (through `model::load_file`), and
-//! drives it with `spindle_components::Simulation`, one exact stop per `fmi2DoStep`.
+//! drives it with `spindle_components::Simulation` (see `run` for how a step is taken).
 //!
-//! - [`layout`]: which variables the FMU has (names, value references) and its
+//! - `layout`: which variables the FMU has (names, value references) and its
 //!   `modelDescription.xml`, shared by the exporter and the runtime;
-//! - [`manifest`]: `resources/spindle.json`;
+//! - `manifest`: `resources/spindle.json`;
 //! - `backend`: what the state machine drives (the real model, or a built-in test model);
+//! - `run`: exact stops, and integrating ahead while the master only steps;
 //! - `instance`: the Co-Simulation state machine, logging, FMU states;
+//! - `bytes`: the exact binary encoding of FMU states;
 //! - `ffi`: the 34 `extern "C"` entry points.
 
 pub mod backend;

@@ -33,23 +33,13 @@ struct Speculation {
 
 /// Counters of the speculation policy; part of the FMU state so that a restored state
 /// continues exactly like the original.
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Policy {
     /// Undisturbed steps in a row.
     pub quiet: u64,
     /// Undisturbed steps needed before speculating.
     pub need: u64,
     pub abandoned: u32,
-}
-
-impl Default for Policy {
-    fn default() -> Self {
-        Self {
-            quiet: 0,
-            need: 0,
-            abandoned: 0,
-        }
-    }
 }
 
 pub struct Run {
@@ -171,6 +161,8 @@ impl Run {
         }
     }
 
+    // `!(a <= b)` is meant: NaN must refuse too.
+    #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
     fn try_speculate(&mut self, t: f64) -> bool {
         let (Some(horizon), Some(record)) = (self.horizon, self.record.as_ref()) else {
             return false;
