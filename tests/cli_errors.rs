@@ -190,3 +190,201 @@ fn hierarchy_across_files() {
         );
     }
 }
+
+/// The `error:` headlines of a run.
+fn headlines(e: &str) -> Vec<&str> {
+    e.lines().filter(|l| l.starts_with("error")).collect()
+}
+
+#[test]
+fn failed_instance_causes_no_follow_on_errors() {
+    // A rejected parameter value: the instance is not built, but its connections are
+    // still known, so `y` is not reported as unconnected.
+    let o = spindle(&["simulate", "models/first_order.mo", "-p", "T=0"]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(
+        e.contains("parameter `T` of `lag` must be > 0, got 0"),
+        "{e}"
+    );
+    assert_eq!(headlines(&e).len(), 1, "{e}");
+    assert!(!e.contains("not connected"), "{e}");
+    // The same for a unit error on the rig's rotor, which a dozen connections touch.
+    let o = spindle(&["simulate", "models/amb_rig.mo", "-p", "rotor.m=19.6*inch"]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    assert!(e.contains("expected mass (kg), got length (m)"), "{e}");
+    assert_eq!(headlines(&e).len(), 1, "{e}");
+    // `check` takes the same path.
+    let o = spindle(&["check", "models/first_order.mo", "-p", "T=0"]);
+    assert_eq!(headlines(&stderr(&o)).len(), 1, "{}", stderr(&o));
+}
+
+#[test]
+fn failed_instance_still_reports_independent_errors() {
+    let dir = scratch("independent");
+    let f = write_model(
+        &dir,
+        "indep.mo",
+        "model Indep
+  Blocks.Sources.Step step;
+  Blocks.Continuous.FirstOrder lag(T = -1*s);
+  Blocks.Nope bad;
+  Blocks.Math.Gain lonely(k = 2);
+  Blocks.Math.Gain g(k = 1);
+  output Real y;
+  output Real z;
+  output Real w;
+equation
+  connect(step.y, lag.u);
+  connect(lag.y, y);
+  connect(bad.y, z);
+  connect(step.y, g.uu);
+  connect(g.y, w);
+end Indep;
+",
+    );
+    let o = spindle(&["check", &f]);
+    assert_eq!(o.status.code(), Some(1));
+    let e = stderr(&o);
+    let h = headlines(&e);
+    assert!(
+        e.contains("parameter `T` of `lag` must be > 0, got -1"),
+        "{e}"
+    );
+    assert!(e.contains("unknown block type `Blocks.Nope`"), "{e}");
+    assert!(e.contains("`g` has no port `uu`"), "{e}");
+    // Nothing names `lonely.u`: a real error, reported.
+    assert!(e.contains("input `lonely.u` is not connected"), "{e}");
+    // But `y` and `z` (driven by failed instances) and `g.u` (a typo) are not.
+    assert_eq!(h.len(), 4, "{e}");
+}
+
+#[test]
+fn messages_print_numbers_short() {
+    // An interval too small for the run: the message shows 1e-300, not 300 digits.
+    let o = spindle(&["simulate", "models/first_order.mo", "--interval", "1e-300"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("an interval of 1e-300 s"), "{e}");
+    assert!(e.len() < 300, "{e}");
+    let o = spindle(&[
+        "simulate",
+        "models/first_order.mo",
+        "--start",
+        "1e300",
+        "--stop",
+        "1e299",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(
+        e.contains("stop time (1e299 s) must be after the start time (1e300 s)"),
+        "{e}"
+    );
+    // A range error with a huge value.
+    let o = spindle(&["check", "models/first_order.mo", "-p", "T=-1e300"]);
+    let e = stderr(&o);
+    assert!(e.contains("must be > 0, got -1e300"), "{e}");
+    // In the model text too.
+    let dir = scratch("short-numbers");
+    let f = write_model(
+        &dir,
+        "exp.mo",
+        "model Exp\n  Blocks.Sources.Constant c;\n  output Real y;\nequation\n  connect(c.y, y);\n  annotation(experiment(StartTime = 1e300, StopTime = 1e-300));\nend Exp;\n",
+    );
+    let e = stderr(&spindle(&["check", &f]));
+    assert!(
+        e.contains("StopTime (1e-300 s) must be after StartTime (1e300 s)"),
+        "{e}"
+    );
+    for o in [
+        spindle(&["doc", "Rotors.RigidRotor4"]),
+        spindle(&["check", "models/amb_rig.mo"]),
+    ] {
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert_no_long_numbers(&stdout(&o));
+    }
+}
+
+/// No value in a listing (after ` = ` or `default `, up to the description) is written
+/// with more digits than a shortest round-trip form has, nor with a run of zeros like
+/// `0.0000001`.
+fn assert_no_long_numbers(s: &str) {
+    for line in s.lines() {
+        let Some((_, rest)) = line
+            .split_once(" = ")
+            .or_else(|| line.split_once("default "))
+        else {
+            continue;
+        };
+        let value = rest.split("  ").next().unwrap_or(rest);
+        for tok in value.split(|c: char| !(c.is_ascii_digit() || c == '.')) {
+            let digits = tok.chars().filter(char::is_ascii_digit).count();
+            assert!(digits <= 21, "long number `{tok}` in: {line}");
+            assert!(
+                !tok.contains("0.0000"),
+                "`{tok}` should be written as …e-5 in: {line}"
+            );
+        }
+    }
+}
+
+#[test]
+fn check_listing_is_readable() {
+    let dir = scratch("readable");
+    let f = write_model(
+        &dir,
+        "listing.mo",
+        "model Listing \"a model for the listing\"
+  parameter Real gap = 0.5*mm \"air gap\";
+  parameter Real speeds[20] = 1:20 \"twenty speeds\";
+  parameter Real tiny = 2.5e-9*s \"a tiny time\";
+  Blocks.Math.MatrixGain mg(K = [1, 2; 3, 4]) \"a 2×2 gain\";
+  Blocks.Math.MatrixGain wide(K = [1e-5, 2e-5, 3e-5, 4e-5; 5e-5, 6e-5, 7e-5, 8e-5;
+    1.5e-5, 2.5e-5, 3.5e-5, 4.5e-5; 9e-5, 8e-5, 7e-5, 6e-5]);
+  Blocks.Math.Sum sum(k = {1, 1, 1, 1});
+  Blocks.Sources.Constant c[2](k = {1, 2});
+  output Real y[2];
+  output Real z[4];
+  output Real s;
+equation
+  connect(c[1].y, mg.u[1]);
+  connect(c[2].y, mg.u[2]);
+  connect(mg.y, y);
+  for i in 1:4 loop
+    connect(c[1].y, wide.u[i]);
+    connect(c[2].y, sum.u[i]);
+  end for;
+  connect(wide.y, z);
+  connect(sum.y, s);
+  annotation(experiment(StopTime = 0.2, Interval = 1e-5, Tolerance = 1e-6));
+end Listing;
+",
+    );
+    let o = spindle(&["check", &f]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = stdout(&o);
+    assert!(
+        s.contains("experiment: start 0 s, stop 0.2 s, interval 1e-5 s, tolerance 1e-6"),
+        "{s}"
+    );
+    // Units with the values; dimensionless and plain numbers without a bracket.
+    assert!(s.contains("  gap = 0.0005 [m]  air gap"), "{s}");
+    assert!(s.contains("  tiny = 2.5e-9 [s]  a tiny time"), "{s}");
+    assert!(
+        s.contains("  speeds = {1, 2, 3, …, 19, 20} (20 elements)  twenty speeds"),
+        "{s}"
+    );
+    assert!(s.contains("      K = [1, 2; 3, 4]  "), "{s}");
+    assert!(s.contains("      k = fill(1, 4)  "), "{s}");
+    // A matrix too wide for one line: one row per line, aligned.
+    assert!(
+        s.contains(
+            "      K = [1e-5, 2e-5, 3e-5, 4e-5;\n           5e-5, 6e-5, 7e-5, 8e-5;\n           1.5e-5,"
+        ),
+        "{s}"
+    );
+    assert!(s.contains("  y[2]  "), "{s}");
+    assert_no_long_numbers(&s);
+}

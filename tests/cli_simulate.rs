@@ -140,7 +140,83 @@ fn readme_command_writes_csv_and_svg() {
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
     let s = std::fs::read_to_string(&svg).unwrap();
-    assert!(s.starts_with("<svg") && s.contains("time (s)") && s.contains("lag.y"));
+    // The plot shows the model's top-level output `y` (its legend label); the CSV has
+    // every variable.
+    assert!(s.starts_with("<svg") && s.contains("time (s)"), "{s}");
+    assert!(s.contains("\ny\n</text>"), "legend of `y`");
+    assert!(
+        !s.contains("lag.y"),
+        "internal signals are not plotted by default"
+    );
     let (h, _) = read_csv(&csv);
     assert!(h.contains(&"lag.y".to_string()));
+}
+
+#[test]
+fn csv_numbers_are_short_and_round_trip() {
+    // A run over 1e300 s: the times are written as 1e299, 2e299, … — not 300 digits —
+    // and every field is the shortest text of its value (it formats back to itself).
+    let dir = scratch("csv-numbers");
+    let out = dir.join("r.csv");
+    let o = spindle(&[
+        "simulate",
+        "models/first_order.mo",
+        "--stop",
+        "1e300",
+        "--interval",
+        "1e299",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(e.contains("from 0 s to 1e300 s"), "{e}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    let mut times = Vec::new();
+    for line in text.lines().skip(1) {
+        for (k, field) in line.split(',').enumerate() {
+            assert!(field.len() <= 24, "`{field}` in {line}");
+            let x: f64 = field.parse().unwrap();
+            assert_eq!(shortest(x), field, "not the shortest form");
+            if k == 0 {
+                times.push(x);
+            }
+        }
+    }
+    assert_eq!(times.first(), Some(&0.0));
+    assert_eq!(times.last(), Some(&1e300));
+    assert!(text.contains("\n1e299,"), "{text}");
+    // The ordinary run: the 5 ms grid reads 0.005, 0.01, …
+    let (h, rows) = simulate("models/first_order.mo", &[], &dir);
+    let text = std::fs::read_to_string(dir.join("result.csv")).unwrap();
+    assert!(text.contains("\n0.005,"), "{text}");
+    assert_eq!(h[0], "time");
+    for r in &rows {
+        for x in r {
+            assert!(x.is_finite());
+        }
+    }
+}
+
+/// The shortest round-trip form (what `spindle simulate` must write), computed
+/// independently of the implementation: the fewest significant digits that parse back.
+fn shortest(x: f64) -> String {
+    if x == 0.0 {
+        return if x.is_sign_negative() { "-0" } else { "0" }.into();
+    }
+    for digits in 1..=17 {
+        let sci = format!("{:.*e}", digits - 1, x);
+        let back: f64 = sci.parse().unwrap();
+        if back.to_bits() == x.to_bits() {
+            // Same digits, written plainly in the everyday range.
+            let (mantissa, exp) = sci.split_once('e').unwrap();
+            let exp: i32 = exp.parse().unwrap();
+            let m = mantissa.trim_end_matches('0').trim_end_matches('.');
+            if (-4..15).contains(&exp) {
+                return format!("{back}");
+            }
+            return format!("{m}e{exp}");
+        }
+    }
+    unreachable!("17 digits always round-trip")
 }

@@ -69,13 +69,25 @@ const FRAGMENTS: &[&str] = &[
     "'",
 ];
 
+/// Longest a single load may take before it counts as a hang.
+const PER_LOAD: Duration = Duration::from_secs(5);
+
+/// Loads `text` on a worker thread and waits at most [`PER_LOAD`], so that a hang
+/// fails the test instead of stalling it.
 fn check(name: &str, text: &str, dir: &Path) -> Result<bool, String> {
-    let started = Instant::now();
-    let r = catch_unwind(AssertUnwindSafe(|| load_str(name, text, Some(dir), &[])));
-    let took = started.elapsed();
-    if took > Duration::from_secs(5) {
-        return Err(format!("took {took:?} on:\n{text}"));
+    let (tx, rx) = std::sync::mpsc::channel();
+    let (name, owned, dir) = (name.to_string(), text.to_string(), dir.to_path_buf());
+    std::thread::spawn(move || {
+        let _ = tx.send(load_and_judge(&name, &owned, &dir));
+    });
+    match rx.recv_timeout(PER_LOAD) {
+        Ok(r) => r,
+        Err(_) => Err(format!("took longer than {PER_LOAD:?} on:\n{text}")),
     }
+}
+
+fn load_and_judge(name: &str, text: &str, dir: &Path) -> Result<bool, String> {
+    let r = catch_unwind(AssertUnwindSafe(|| load_str(name, text, Some(dir), &[])));
     match r {
         Err(_) => Err(format!("panicked on:\n{text}")),
         Ok(Ok(_)) => Ok(true),
@@ -105,6 +117,7 @@ fn truncated_and_mutated_models_never_panic() {
         .collect();
     files.sort();
     assert!(files.len() >= 3, "the shipped models are found");
+    let started = Instant::now();
     let mut rng = Lcg(0x5eed_1234);
     let budget = 3000 / files.len().max(1);
     let mut failures = Vec::new();
@@ -159,6 +172,13 @@ fn truncated_and_mutated_models_never_panic() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n-----\n"));
+    // The whole run stays short (about a second in release; debug builds are slower).
+    let took = started.elapsed();
+    assert!(
+        took < Duration::from_secs(45),
+        "{} loads took {took:?}",
+        budget * files.len()
+    );
     // Most mutations break the model, and those are reported, not accepted silently.
     assert!(broken > budget, "only {broken} mutations were rejected");
 }

@@ -7,6 +7,7 @@ use spindle_components::{library, BlockType, Dimension, ParamKind, ParamValue, P
 
 use super::CliError;
 use crate::lang::eval::display_param;
+use crate::lang::numfmt::Num;
 
 #[derive(clap::Args, Debug)]
 #[command(about = "List the library's blocks")]
@@ -25,14 +26,19 @@ pub struct DocArgs {
     pub block: String,
 }
 
+/// A declared unit as shown: as written (`rad` stays `rad`), with the quantity's name
+/// where it has one; `unspecified` for `""` (a port of any unit).
 fn unit_text(unit: &str) -> String {
+    let unit = unit.trim();
+    if unit.is_empty() {
+        return "unspecified".into();
+    }
     match Dimension::parse(unit) {
-        Ok(d) if d.is_dimensionless() => "1".into(),
-        Ok(d) => match d.quantity_name() {
+        Ok(d) if !d.is_dimensionless() => match d.quantity_name() {
             Some(q) => format!("{unit}, {q}"),
             None => unit.to_string(),
         },
-        Err(_) => unit.to_string(),
+        _ => unit.to_string(),
     }
 }
 
@@ -94,10 +100,10 @@ pub fn doc_page(t: &BlockType) -> String {
         if p.min == f64::MIN_POSITIVE {
             range.push_str(", > 0");
         } else if p.min.is_finite() {
-            let _ = write!(range, ", ≥ {}", p.min);
+            let _ = write!(range, ", ≥ {}", Num(p.min));
         }
         if p.max.is_finite() {
-            let _ = write!(range, ", ≤ {}", p.max);
+            let _ = write!(range, ", ≤ {}", Num(p.max));
         }
         let kind = match p.kind {
             ParamKind::Real => "Real",
@@ -119,29 +125,30 @@ pub fn doc_page(t: &BlockType) -> String {
         .flatten();
     match built {
         Some(b) => {
-            let port_list = |s: &mut String,
-                             title: &str,
-                             ports: &[spindle_components::PortSpec]| {
-                let _ = writeln!(s, "\n{title} ({}):", ports.len());
-                for p in ports {
-                    let size = if p.size == 1 {
-                        String::new()
-                    } else {
-                        format!("[{}]", p.size)
-                    };
-                    let default = match p.default {
-                        Some(d) if title == "inputs" => format!(" (default {d} when unconnected)"),
-                        _ => String::new(),
-                    };
-                    let _ = writeln!(
-                        s,
-                        "  {}{size} [{}]{default}\n      {}",
-                        p.name,
-                        unit_text(&p.unit),
-                        p.description
-                    );
-                }
-            };
+            let port_list =
+                |s: &mut String, title: &str, ports: &[spindle_components::PortSpec]| {
+                    let _ = writeln!(s, "\n{title} ({}):", ports.len());
+                    for p in ports {
+                        let size = if p.size == 1 {
+                            String::new()
+                        } else {
+                            format!("[{}]", p.size)
+                        };
+                        let default = match p.default {
+                            Some(d) if title == "inputs" => {
+                                format!(" (default {} when unconnected)", Num(d))
+                            }
+                            _ => String::new(),
+                        };
+                        let _ = writeln!(
+                            s,
+                            "  {}{size} [{}]{default}\n      {}",
+                            p.name,
+                            unit_text(&p.unit),
+                            p.description
+                        );
+                    }
+                };
             port_list(&mut s, "inputs", b.inputs());
             port_list(&mut s, "outputs", b.outputs());
             if !b.states().is_empty() {

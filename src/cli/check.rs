@@ -2,10 +2,11 @@
 
 use std::fmt::Write as _;
 
-use spindle_components::Dimension;
+use spindle_components::ParamValue;
 
 use super::CliError;
-use crate::lang::eval::display_param;
+use crate::lang::eval::display_param_compact;
+use crate::lang::numfmt::Num;
 use crate::model::Override;
 
 #[derive(clap::Args, Debug)]
@@ -21,33 +22,82 @@ pub struct CheckArgs {
     pub params: Vec<String>,
 }
 
-fn unit_text(unit: &str) -> String {
-    match Dimension::parse(unit) {
-        Ok(d) if d.is_dimensionless() => "1".into(),
-        _ if unit.is_empty() => "1".into(),
-        _ => unit.to_string(),
+/// Width of wrapped text in the report.
+const WRAP: usize = 88;
+
+/// Splits `text` into lines of at most `width` characters at spaces (a longer word
+/// stays whole).
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = Vec::new();
+    for para in text.lines() {
+        let mut line = String::new();
+        for word in para.split_whitespace() {
+            if !line.is_empty() && line.chars().count() + 1 + word.chars().count() > width {
+                lines.push(std::mem::take(&mut line));
+            }
+            if !line.is_empty() {
+                line.push(' ');
+            }
+            line.push_str(word);
+        }
+        lines.push(line);
     }
+    lines
+}
+
+/// ` [unit]` after a value, as declared (`rad` stays `rad`); nothing for a plain or
+/// dimensionless number.
+fn unit_suffix(unit: &str) -> String {
+    match unit.trim() {
+        "" | "1" => String::new(),
+        u => format!(" [{u}]"),
+    }
+}
+
+/// `name = value [unit]` for a listing at `indent`. A matrix too long for one line gets
+/// one row per line, aligned under its first row.
+fn value_line(indent: usize, name: &str, v: &ParamValue, unit: &str) -> String {
+    const WIDE: usize = 72;
+    let pad = " ".repeat(indent);
+    let one = display_param_compact(v);
+    let value = match v {
+        ParamValue::Matrix(_) if one.chars().count() > WIDE && one.contains("; ") => {
+            let lead = " ".repeat(indent + name.chars().count() + 4);
+            one.replace("; ", &format!(";\n{lead}"))
+        }
+        _ => one,
+    };
+    format!("{pad}{name} = {value}{}", unit_suffix(unit))
 }
 
 /// The report printed by `spindle check`.
 pub fn report(flat: &crate::lang::FlatModel, system: &spindle_components::System) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, "model {} \"{}\"", flat.name, flat.description);
+    let head = format!("model {} \"{}\"", flat.name, flat.description);
+    if head.chars().count() <= WRAP {
+        let _ = writeln!(s, "{head}");
+    } else {
+        let _ = writeln!(s, "model {}", flat.name);
+        for line in wrap(&flat.description, WRAP - 2) {
+            let _ = writeln!(s, "  {line}");
+        }
+    }
     let e = &flat.experiment;
     let _ = writeln!(
         s,
         "experiment: start {} s, stop {} s, interval {} s, tolerance {}",
-        e.start, e.stop, e.interval, e.tolerance
+        Num(e.start),
+        Num(e.stop),
+        Num(e.interval),
+        Num(e.tolerance)
     );
     if !flat.parameters.is_empty() {
         let _ = writeln!(s, "\nmodel parameters ({}):", flat.parameters.len());
         for p in &flat.parameters {
             let _ = writeln!(
                 s,
-                "  {} = {} [{}]  {}",
-                p.name,
-                display_param(&p.value),
-                if p.unit.is_empty() { "plain" } else { &p.unit },
+                "{}  {}",
+                value_line(2, &p.name, &p.value, &p.unit),
                 p.description
             );
         }
@@ -74,10 +124,8 @@ pub fn report(flat: &crate::lang::FlatModel, system: &spindle_components::System
                 };
                 let _ = writeln!(
                     s,
-                    "      {} = {} [{}]{given}  {}",
-                    spec.name,
-                    display_param(v),
-                    unit_text(spec.unit),
+                    "{}{given}  {}",
+                    value_line(6, spec.name, v, spec.unit),
                     spec.description
                 );
             }
@@ -93,9 +141,9 @@ pub fn report(flat: &crate::lang::FlatModel, system: &spindle_components::System
             };
             let _ = writeln!(
                 s,
-                "  {}{size} [{}]  {}",
+                "  {}{size}{}  {}",
                 x.name,
-                unit_text(&x.unit),
+                unit_suffix(&x.unit),
                 x.description
             );
         }

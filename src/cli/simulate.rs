@@ -8,6 +8,7 @@ use spindle_components::{Simulation, TimeSeries};
 use spindle_solver::Options;
 
 use super::CliError;
+use crate::lang::numfmt::Num;
 use crate::model::{load_file, Override};
 use crate::plot::LineChart;
 
@@ -129,16 +130,18 @@ pub fn write_atomically(
     Ok(())
 }
 
-fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std::io::Result<()> {
+/// The CSV: a header line `time,<name>,…` and one row per output time, every number in
+/// its shortest form that parses back to the same `f64` ([`Num`]).
+pub fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std::io::Result<()> {
     write!(w, "time")?;
     for n in &ts.names {
         write!(w, ",{n}")?;
     }
     writeln!(w)?;
     for (i, t) in ts.time.iter().enumerate() {
-        write!(w, "{t}")?;
+        write!(w, "{}", Num(*t))?;
         for c in &ts.columns {
-            write!(w, ",{}", c.get(i).copied().unwrap_or(f64::NAN))?;
+            write!(w, ",{}", Num(c.get(i).copied().unwrap_or(f64::NAN)))?;
         }
         writeln!(w)?;
     }
@@ -148,7 +151,8 @@ fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std::io:
 fn check_positive(name: &str, v: Option<f64>) -> Result<(), CliError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::Usage(format!(
-            "{name} must be a positive number, got {x}"
+            "{name} must be a positive number, got {}",
+            Num(x)
         ))),
         _ => Ok(()),
     }
@@ -181,13 +185,18 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     let stop = a.stop.unwrap_or(exp.stop);
     if stop <= start {
         return Err(CliError::Usage(format!(
-            "the stop time ({stop}) must be after the start time ({start})"
+            "the stop time ({} s) must be after the start time ({} s)",
+            Num(stop),
+            Num(start)
         )));
     }
     let interval = a.interval.unwrap_or(exp.interval);
     if (stop - start) / interval > 1e7 {
         return Err(CliError::Usage(format!(
-            "an interval of {interval} s gives more than 10^7 output rows from {start} s to {stop} s; use --interval"
+            "an interval of {} s gives more than 10^7 output rows from {} s to {} s; use a longer --interval",
+            Num(interval),
+            Num(start),
+            Num(stop)
         )));
     }
     let rtol = a.tol.unwrap_or(exp.tolerance);
@@ -247,7 +256,9 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         }
         if let Some(b) = &bar {
             b.set_position((((t - start) / (stop - start)).clamp(0.0, 1.0) * 1000.0) as u64);
-            b.set_message(format!("{t:.4}"));
+            // Four significant digits keep the bar steady; `Num` keeps them short.
+            let shown = format!("{t:.3e}").parse().unwrap_or(t);
+            b.set_message(Num(shown).to_string());
         }
     };
     let result = sim.run(stop, interval, Some(&selected), Some(&mut progress));
@@ -262,8 +273,10 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     })?;
     let st = sim.stats();
     eprintln!(
-        "simulated {} from {start} s to {stop} s in {:.3} s: {} steps, {} residual evaluations, {} Jacobians, {} LU factorisations, {} error-test failures, {} Newton failures",
+        "simulated {} from {} s to {} s in {:.3} s: {} steps, {} residual evaluations, {} Jacobians, {} LU factorisations, {} error-test failures, {} Newton failures",
         model.name,
+        Num(start),
+        Num(stop),
         wall.elapsed().as_secs_f64(),
         st.steps,
         st.rhs_evaluations,
@@ -420,6 +433,56 @@ mod tests {
         let t = title_of("AmbRig", &"word ".repeat(60));
         assert!(t.chars().count() <= 80 && t.ends_with('…'), "{t}");
         assert_eq!(title_of("M", ""), "M");
+    }
+
+    #[test]
+    fn csv_numbers_round_trip_bit_exactly() {
+        let tricky = [
+            0.0,
+            -0.0,
+            0.1 + 0.2,
+            1e300,
+            1e-300,
+            5e-324,
+            f64::MAX,
+            -f64::MIN_POSITIVE,
+            0.005,
+            123456.789,
+            1e15,
+            f64::NAN,
+            f64::INFINITY,
+        ];
+        let ts = TimeSeries {
+            names: vec!["x".into(), "y".into()],
+            time: (0..tricky.len()).map(|i| i as f64 * 1e299).collect(),
+            columns: vec![tricky.to_vec(), tricky.iter().map(|x| -x / 3.0).collect()],
+            ..Default::default()
+        };
+        let mut buf = Vec::new();
+        write_csv(&mut buf, &ts).unwrap();
+        let text = String::from_utf8(buf).unwrap();
+        let mut lines = text.lines();
+        assert_eq!(lines.next(), Some("time,x,y"));
+        let mut rows = 0;
+        for (i, line) in lines.enumerate() {
+            let f: Vec<&str> = line.split(',').collect();
+            assert_eq!(f.len(), 3, "{line}");
+            for (k, want) in [ts.time[i], ts.columns[0][i], ts.columns[1][i]]
+                .into_iter()
+                .enumerate()
+            {
+                assert!(f[k].len() <= 24, "short: {}", f[k]);
+                let got: f64 = f[k].parse().unwrap();
+                assert!(
+                    got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                    "{} parsed as {got:e}, wrote {want:e}",
+                    f[k]
+                );
+            }
+            rows += 1;
+        }
+        assert_eq!(rows, tricky.len());
+        assert!(text.contains("\n1e299,"), "{text}");
     }
 
     #[test]

@@ -13,9 +13,10 @@ use spindle_components::{Dimension, ParamKind, ParamSpec, ParamValue, Params, Po
 use super::ast::*;
 use super::diagnostics::{Diagnostic, Diagnostics};
 use super::eval::{self, as_int, eval, Env, Val, Value};
+use super::numfmt::Num;
 use super::parser::{parse_expr_file, parse_file};
 use super::source::{SourceMap, Span};
-use super::suggest::did_you_mean;
+use super::suggest::{did_you_mean, nearest};
 use crate::model::{Experiment, ModelParameter, Override};
 
 /// Largest number of block instances (and of expanded connections) in one model.
@@ -263,6 +264,10 @@ struct Node {
     decl_span: Span,
     /// Block inputs that need no connection.
     has_default: bool,
+    /// A connect statement meant to drive this sink failed with an error already
+    /// reported (its other side is broken or the statement was wrong): do not also
+    /// report the sink as unconnected.
+    excused: bool,
 }
 
 /// A named port as seen from a connect statement.
@@ -276,14 +281,16 @@ struct PortView {
 
 #[derive(Clone, Debug)]
 enum Entity {
-    /// A block or sub-model instance (array: one port list per element).
+    /// A block or sub-model instance (array: one port list per element; `None` for an
+    /// element that failed to build and whose ports are unknown).
     Instance {
-        ports: Vec<Vec<PortView>>,
+        ports: Vec<Option<Vec<PortView>>>,
         array: bool,
     },
     /// Own input or output.
     Io(PortView),
-    /// A declaration that failed: references to it are silently skipped.
+    /// A declaration that failed: references to it are silently skipped (and the
+    /// other side of such a connection is excused from the unconnected check).
     Broken,
 }
 
@@ -545,11 +552,11 @@ fn describe_bounds(spec: &ParamSpec) -> String {
     let lo = if spec.min == f64::MIN_POSITIVE {
         Some("> 0".to_string())
     } else if spec.min.is_finite() {
-        Some(format!("≥ {}", spec.min))
+        Some(format!("≥ {}", Num(spec.min)))
     } else {
         None
     };
-    let hi = spec.max.is_finite().then(|| format!("≤ {}", spec.max));
+    let hi = spec.max.is_finite().then(|| format!("≤ {}", Num(spec.max)));
     match (lo, hi) {
         (Some(a), Some(b)) => format!("{a} and {b}"),
         (Some(a), None) => a,
@@ -657,6 +664,7 @@ impl Elaborator<'_> {
             driver: None,
             decl_span: span,
             has_default,
+            excused: false,
         });
         self.nodes.len() - 1
     }
@@ -887,8 +895,9 @@ impl Elaborator<'_> {
             self.err(
                 at("StopTime"),
                 format!(
-                    "StopTime ({}) must be after StartTime ({})",
-                    x.stop, x.start
+                    "StopTime ({} s) must be after StartTime ({} s)",
+                    Num(x.stop),
+                    Num(x.start)
                 ),
                 None,
             );
@@ -1061,14 +1070,14 @@ impl Elaborator<'_> {
         }
         let n = size.unwrap_or(1);
         let mut all_ports = Vec::new();
-        let mut ok = true;
         for k in 0..n {
             let idx = size.map(|_| k);
             let inst_keys = Self::instance_keys(prefixes, &c.name.name, idx);
             let flat = inst_keys[0].clone();
             let mut values = BTreeMap::new();
             let mut spans = BTreeMap::new();
-            let mut bad = false;
+            // Parameters whose value was rejected (already reported).
+            let mut failed: Vec<&ParamSpec> = Vec::new();
             for spec in specs {
                 let path = format!("{flat}.{}", spec.name);
                 self.param_paths.push(path);
@@ -1084,13 +1093,13 @@ impl Elaborator<'_> {
                             self.push(d);
                             let errs = std::mem::take(&mut scope.errors);
                             self.diags.extend(errs);
-                            bad = true;
+                            failed.push(spec);
                             continue;
                         }
                     }
                 } else if let Some((m, v)) = mods.iter().find(|(m, _)| m.name.name == spec.name) {
                     if matches!(v.v, Val::Num(x) if x.is_nan()) {
-                        bad = true;
+                        failed.push(spec);
                         continue;
                     }
                     (
@@ -1116,7 +1125,7 @@ impl Elaborator<'_> {
                                 ),
                                 Some(format!("write `{}({} = …)`", c.name.name, spec.name)),
                             );
-                            bad = true;
+                            failed.push(spec);
                             continue;
                         }
                     }
@@ -1128,18 +1137,36 @@ impl Elaborator<'_> {
                     }
                     Err(d) => {
                         self.diags.push(d);
-                        bad = true;
+                        failed.push(spec);
                     }
                 }
             }
+            let bad = !failed.is_empty();
             if bad {
-                ok = false;
-                continue;
+                // The instance is not built, but its ports are still needed so that
+                // its connections do not turn into follow-on errors. Scalar parameters
+                // that do not change the structure can stand in with their defaults;
+                // otherwise the ports are unknown and connections to them are skipped.
+                let stand_in = failed.iter().all(|s| {
+                    s.tunable
+                        && matches!(s.kind, ParamKind::Real | ParamKind::Bool)
+                        && s.default.is_some()
+                });
+                if !stand_in {
+                    all_ports.push(None);
+                    continue;
+                }
+                for s in &failed {
+                    if let Some(d) = &s.default {
+                        values.insert(s.name.to_string(), d.clone());
+                    }
+                }
             }
             let params = Params {
                 values: values.clone(),
             };
             match self.catalog.ports(&c.type_name.name, &params) {
+                Err(_) if bad => all_ports.push(None),
                 Ok((inputs, outputs)) => {
                     let mut views = Vec::new();
                     for (p, sink) in inputs
@@ -1180,7 +1207,10 @@ impl Elaborator<'_> {
                             nodes,
                         });
                     }
-                    all_ports.push(views);
+                    all_ports.push(Some(views));
+                    if bad {
+                        continue;
+                    }
                     self.blocks.push(FlatBlock {
                         name: flat,
                         type_name: c.type_name.name.clone(),
@@ -1199,12 +1229,9 @@ impl Elaborator<'_> {
                         format!("`{flat}` ({}): {msg}", c.type_name.name),
                         None,
                     );
-                    ok = false;
+                    all_ports.push(None);
                 }
             }
-        }
-        if !ok {
-            return Entity::Broken;
         }
         Entity::Instance {
             ports: all_ports,
@@ -1284,7 +1311,11 @@ impl Elaborator<'_> {
             if let Some(bad) = elems.iter().find(|x| !(**x >= spec.min && **x <= spec.max)) {
                 return Err(self.sm.diag(
                     span,
-                    format!("{what} must be {}, got {bad}", describe_bounds(spec)),
+                    format!(
+                        "{what} must be {}, got {}",
+                        describe_bounds(spec),
+                        Num(*bad)
+                    ),
                     None,
                 ));
             }
@@ -1370,7 +1401,7 @@ impl Elaborator<'_> {
                     ));
                 }
             }
-            all.push(ports);
+            all.push(Some(ports));
         }
         self.stack.pop();
         Entity::Instance {
@@ -1403,8 +1434,12 @@ impl Elaborator<'_> {
                 }
                 let ra = self.endpoint(a, entities, scope);
                 let rb = self.endpoint(b, entities, scope);
-                if let (Some(x), Some(y)) = (ra, rb) {
-                    self.connect(x, y, a, b, *span);
+                match (ra, rb) {
+                    (Some(x), Some(y)) => self.connect(x, y, a, b, *span),
+                    // The failed side is reported (or belongs to a failed declaration):
+                    // the side that resolved must not be reported as unconnected too.
+                    (Some((pv, _)), None) | (None, Some((pv, _))) => self.excuse(&pv.nodes),
+                    (None, None) => {}
                 }
             }
             Equation::For {
@@ -1561,7 +1596,9 @@ impl Elaborator<'_> {
                 };
                 let Some(part) = r.parts.get(1) else {
                     let names: Vec<&str> = ports
-                        .first()
+                        .iter()
+                        .flatten()
+                        .next()
                         .map(|p| p.iter().map(|v| v.name.as_str()).collect())
                         .unwrap_or_default();
                     self.err(
@@ -1575,8 +1612,20 @@ impl Elaborator<'_> {
                     self.err(r.parts[2].name.span, "only ports of direct components can be connected; give the sub-model an input or output", None);
                     return None;
                 }
-                let inst_ports = &ports[k];
+                // An element that failed to build: already reported.
+                let inst_ports = ports[k].as_ref()?;
                 let Some(pv) = inst_ports.iter().find(|p| p.name == part.name.name) else {
+                    // The port that was probably meant is not reported as unconnected.
+                    if let Some(guess) =
+                        nearest(&part.name.name, inst_ports.iter().map(|p| p.name.as_str()))
+                    {
+                        let nodes: Vec<usize> = inst_ports
+                            .iter()
+                            .filter(|p| p.name == guess)
+                            .flat_map(|p| p.nodes.clone())
+                            .collect();
+                        self.excuse(&nodes);
+                    }
                     let help =
                         did_you_mean(&part.name.name, inst_ports.iter().map(|p| p.name.as_str()))
                             .or_else(|| {
@@ -1646,6 +1695,8 @@ impl Elaborator<'_> {
                     ),
                 );
                 let _ = ra;
+                self.excuse(&a.0.nodes);
+                self.excuse(&b.0.nodes);
                 return;
             }
         };
@@ -1659,6 +1710,7 @@ impl Elaborator<'_> {
                 ),
                 Some("connect single elements with `a.y[i]`".into()),
             );
+            self.excuse(&dst.nodes);
             return;
         }
         // Units (an empty unit is "unspecified" and connects to anything).
@@ -1681,6 +1733,7 @@ impl Elaborator<'_> {
                     ),
                     None,
                 );
+                self.excuse(&dst.nodes);
                 return;
             }
         }
@@ -1695,9 +1748,17 @@ impl Elaborator<'_> {
                     self.nodes[*d].name, self.nodes[first].name, self.nodes[*s].name
                 );
                 self.err(span, msg, help);
+                self.excuse(&dst.nodes);
                 return;
             }
             self.nodes[*d].driver = Some((*s, span));
+        }
+    }
+
+    /// Marks sinks whose connection failed with a reported error.
+    fn excuse(&mut self, nodes: &[usize]) {
+        for &n in nodes {
+            self.nodes[n].excused = true;
         }
     }
 
@@ -1732,7 +1793,7 @@ impl Elaborator<'_> {
                 continue;
             }
             let Some((mut cur, span)) = self.nodes[i].driver else {
-                if self.nodes[i].has_default {
+                if self.nodes[i].has_default || self.nodes[i].excused {
                     continue;
                 }
                 let what = match self.nodes[i].kind {
@@ -1782,7 +1843,7 @@ impl Elaborator<'_> {
                         break;
                     }
                     None => {
-                        if reported.insert(cur) {
+                        if !self.nodes[cur].excused && reported.insert(cur) {
                             let d = self.sm.diag(
                                 self.nodes[cur].decl_span,
                                 format!("`{}` is not connected", self.nodes[cur].name),

@@ -240,11 +240,9 @@ end M;
         m.iter().any(|x| x.contains("unit mismatch: `s.y` is force (N) but `b.u` is dimensionless (1)")),
         "{m:?}"
     );
-    assert!(
-        m.iter()
-            .any(|x| x.contains("input `mux.u` is not connected")),
-        "{m:?}"
-    );
+    // The inputs of the rejected connections are not reported again as unconnected.
+    assert!(!m.iter().any(|x| x.contains("not connected")), "{m:?}");
+    assert_eq!(m.len(), 3, "{m:?}");
 }
 
 #[test]
@@ -375,5 +373,70 @@ fn experiment_defaults_and_checks() {
     assert!(
         m.iter().any(|x| x.contains("unknown experiment setting")),
         "{m:?}"
+    );
+}
+
+#[test]
+fn failed_instance_causes_no_follow_on_errors() {
+    let src = "model M
+  Test.Gain a;
+  Test.Lag lag(T = 0);
+  Test.Lag lag2(T = -1);
+  Test.Mass mass(m = 2*s);
+  Test.Mux mux(n = 3*kg);
+  Test.Source src;
+  Test.Gain lonely;
+  output Real y;
+  output Real x;
+  output Real w[3];
+  output Real z;
+equation
+  connect(a.y, lag.u);
+  connect(lag.y, y);
+  connect(lag.y, a.u);
+  connect(mass.x, x);
+  connect(lag.y, mass.f);
+  connect(mux.y, w);
+  connect(lag.yy, z);
+  connect(src.y, lag2.u);
+end M;
+";
+    let m = messages(elab(src));
+    let has = |s: &str| m.iter().any(|x| x.contains(s));
+    // The real errors, each once: three rejected values, a typo, a unit mismatch on a
+    // failed instance whose ports stand in with the default T, and an input that no
+    // connect statement mentions.
+    assert!(has("parameter `T` of `lag` must be > 0, got 0"), "{m:#?}");
+    assert!(has("parameter `T` of `lag2` must be > 0, got -1"), "{m:#?}");
+    assert!(has("parameter `m` of `mass`"), "{m:#?}");
+    assert!(has("parameter `n` of `mux`"), "{m:#?}");
+    assert!(has("`lag` has no port `yy`"), "{m:#?}");
+    assert!(has("unit mismatch: `src.y`"), "{m:#?}");
+    assert!(has("input `lonely.u` is not connected"), "{m:#?}");
+    assert_eq!(m.len(), 7, "no follow-on errors: {m:#?}");
+}
+
+#[test]
+fn failed_array_element_keeps_its_siblings_and_ports() {
+    // Only lag[2] fails; the connections of all three still count.
+    let src = "model M
+  Test.Gain a[3];
+  Test.Lag lag[3](T = {1, 0, 2});
+  output Real y[3];
+equation
+  for i in 1:3 loop
+    connect(a[i].y, lag[i].u);
+    connect(lag[i].y, y[i]);
+  end for;
+  connect(lag[1].y, a[1].u);
+  connect(lag[2].y, a[2].u);
+  connect(lag[3].y, a[3].u);
+end M;
+";
+    let m = messages(elab(src));
+    assert_eq!(
+        m,
+        vec!["parameter `T` of `lag[2]` must be > 0, got 0".to_string()],
+        "{m:#?}"
     );
 }

@@ -8,6 +8,7 @@ use spindle_components::{Dimension, ParamValue};
 
 use super::ast::{BinOp, Expr, ExprKind, UnOp};
 use super::diagnostics::Diagnostic;
+use super::numfmt::{num, Num};
 use super::source::{SourceMap, Span};
 use super::suggest::did_you_mean;
 use super::units;
@@ -78,24 +79,84 @@ impl Value {
     pub fn display(&self) -> String {
         display_param(&match self.to_param() {
             Some(p) => p,
-            None => return format!("{:?}", self.v),
+            None => {
+                return match &self.v {
+                    Val::Str(s) => format!("\"{s}\""),
+                    other => format!("{other:?}"),
+                }
+            }
         })
     }
 }
 
+/// A parameter value in full, as it could be written in a model: `0.5`, `{1, 2}`,
+/// `{{1, 2}, {3, 4}}`, `true`; numbers in their shortest round-trip form.
 pub fn display_param(p: &ParamValue) -> String {
     fn list(v: &[f64]) -> String {
-        let items: Vec<String> = v.iter().map(|x| format!("{x}")).collect();
+        let items: Vec<String> = v.iter().map(|x| num(*x)).collect();
         format!("{{{}}}", items.join(", "))
     }
     match p {
-        ParamValue::Real(x) => format!("{x}"),
+        ParamValue::Real(x) => num(*x),
         ParamValue::Bool(b) => format!("{b}"),
         ParamValue::Vector(v) => list(v),
         ParamValue::Matrix(m) => {
             let rows: Vec<String> = m.iter().map(|r| list(r)).collect();
             format!("{{{}}}", rows.join(", "))
         }
+    }
+}
+
+/// Vectors longer than this are shown elided by [`display_param_compact`].
+const COMPACT_MAX: usize = 8;
+
+/// A parameter value for listings: like [`display_param`] but short for large arrays:
+/// equal elements as `fill(x, n)` (`fill(x, r, c)`), long vectors elided
+/// (`{1, 2, 3, …, 19, 20} (20 elements)`), matrices as `[a, b; c, d]`, elided to their
+/// first and last rows beyond eight.
+pub fn display_param_compact(p: &ParamValue) -> String {
+    fn uniform(v: &[f64]) -> Option<f64> {
+        let first = *v.first()?;
+        (v.len() > 1 && v.iter().all(|x| x.to_bits() == first.to_bits())).then_some(first)
+    }
+    fn items(v: &[f64]) -> String {
+        if v.len() <= COMPACT_MAX {
+            let all: Vec<String> = v.iter().map(|x| num(*x)).collect();
+            return all.join(", ");
+        }
+        let head: Vec<String> = v[..3].iter().map(|x| num(*x)).collect();
+        let tail: Vec<String> = v[v.len() - 2..].iter().map(|x| num(*x)).collect();
+        format!("{}, …, {}", head.join(", "), tail.join(", "))
+    }
+    match p {
+        ParamValue::Vector(v) => match uniform(v) {
+            Some(x) => format!("fill({}, {})", num(x), v.len()),
+            None if v.len() > COMPACT_MAX => format!("{{{}}} ({} elements)", items(v), v.len()),
+            None => format!("{{{}}}", items(v)),
+        },
+        ParamValue::Matrix(m) => {
+            let cols = m.first().map_or(0, Vec::len);
+            let rectangular = m.iter().all(|r| r.len() == cols);
+            let flat: Vec<f64> = m.iter().flatten().copied().collect();
+            if let (true, Some(x)) = (rectangular, uniform(&flat)) {
+                return format!("fill({}, {}, {})", num(x), m.len(), cols);
+            }
+            let rows: Vec<String> = if m.len() <= COMPACT_MAX {
+                m.iter().map(|r| items(r)).collect()
+            } else {
+                let mut r: Vec<String> = m[..3].iter().map(|r| items(r)).collect();
+                r.push("…".into());
+                r.extend(m[m.len() - 2..].iter().map(|r| items(r)));
+                r
+            };
+            let size = if rectangular && (m.len() > COMPACT_MAX || cols > COMPACT_MAX) {
+                format!(" ({}×{cols})", m.len())
+            } else {
+                String::new()
+            };
+            format!("[{}]{size}", rows.join("; "))
+        }
+        other => display_param(other),
     }
 }
 
@@ -267,7 +328,11 @@ pub fn as_int(sm: &SourceMap, span: Span, v: &Value, what: &str) -> Result<i64, 
             if x.fract() == 0.0 && x.abs() < 1e15 {
                 Ok(*x as i64)
             } else {
-                Err(err(sm, span, format!("{what} must be an integer, got {x}")))
+                Err(err(
+                    sm,
+                    span,
+                    format!("{what} must be an integer, got {}", Num(*x)),
+                ))
             }
         }
         (Val::Num(_), _) => Err(err(
@@ -865,6 +930,41 @@ mod tests {
             } => (x, dim),
             other => panic!("{other:?}"),
         }
+    }
+
+    #[test]
+    fn listings_show_arrays_compactly_and_numbers_short() {
+        let c = |p: ParamValue| display_param_compact(&p);
+        assert_eq!(c(ParamValue::Vector(vec![0.0; 5])), "fill(0, 5)");
+        assert_eq!(c(ParamValue::Vector(vec![1.0, 2.5e-7])), "{1, 2.5e-7}");
+        assert_eq!(c(ParamValue::Vector(vec![7.0])), "{7}");
+        assert_eq!(c(ParamValue::Vector(vec![])), "{}");
+        let long: Vec<f64> = (1..=20).map(f64::from).collect();
+        assert_eq!(
+            c(ParamValue::Vector(long.clone())),
+            "{1, 2, 3, …, 19, 20} (20 elements)"
+        );
+        assert_eq!(
+            c(ParamValue::Matrix(vec![vec![1.0, 2.0], vec![3.0, 1e-300]])),
+            "[1, 2; 3, 1e-300]"
+        );
+        assert_eq!(
+            c(ParamValue::Matrix(vec![vec![0.0; 3]; 2])),
+            "fill(0, 2, 3)"
+        );
+        let big = c(ParamValue::Matrix(vec![long; 20]));
+        assert!(big.ends_with("] (20×20)"), "{big}");
+        assert_eq!(
+            big.matches('…').count(),
+            6,
+            "5 rows shown elided, 15 rows elided: {big}"
+        );
+        assert_eq!(c(ParamValue::Real(1e300)), "1e300");
+        // The full form keeps every element, still in the short number form.
+        assert_eq!(
+            display_param(&ParamValue::Vector(vec![0.0, 1e-300])),
+            "{0, 1e-300}"
+        );
     }
 
     #[test]

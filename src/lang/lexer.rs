@@ -40,7 +40,7 @@ impl Tok {
     pub fn describe(&self) -> String {
         match self {
             Tok::Ident(s) => format!("`{s}`"),
-            Tok::Number(n) => format!("number `{n}`"),
+            Tok::Number(n) => format!("number `{}`", super::numfmt::Num(*n)),
             Tok::Str(_) => "a string".into(),
             Tok::Eof => "end of file".into(),
             other => format!("`{}`", other.symbol()),

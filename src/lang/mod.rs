@@ -11,6 +11,7 @@ pub mod diagnostics;
 pub mod elaborate;
 pub mod eval;
 pub mod lexer;
+pub mod numfmt;
 pub mod parser;
 pub mod source;
 pub mod suggest;
