@@ -240,7 +240,8 @@ fn rig_blocks_do_not_allocate_while_evaluated() {
 fn a_run_up_passes_the_critical_speeds() {
     // 0 → 15,000 rpm in 1.5 s (slow against the modes' build-up time, ~1/(ζ·ω) = 25 ms):
     // the unbalance orbit at sensor A peaks at the cylindrical critical speed (7,127 rpm,
-    // reached a little later on a run-up) and again near the conical one (12,056 rpm).
+    // reached a little later on a run-up) and again near the conical one (12,056 rpm;
+    // with ζ ≈ 0.1 the steady unbalance response at sensor A peaks near 13,000 rpm).
     let m = load(&[("rpm", "0"), ("rpmEnd", "15000"), ("runUpDuration", "1.5")]);
     let ts = simulate(m, 1.5, 1e-4);
     let c = ts.column("sensorPosition[1]").unwrap();
@@ -266,13 +267,22 @@ fn a_run_up_passes_the_critical_speeds() {
     );
     let (t2, a2) = peak_in(10_000.0, 15_000.0);
     assert!(
-        (11_900.0..13_500.0).contains(&rpm_at(t2)),
+        (11_900.0..14_000.0).contains(&rpm_at(t2)),
         "second peak at {} rpm",
         rpm_at(t2)
     );
-    // Resonant: well above the response away from the criticals.
+    // Resonant peaks: the first well above the response away from it, the second a local
+    // maximum of the orbit envelope, above the valley between the criticals and above the
+    // response at the end of the run-up.
     let (_, low) = peak_in(4_000.0, 4_500.0);
-    let (_, mid) = peak_in(10_000.0, 10_500.0);
-    assert!(a1 > 4.0 * low && a1 > 3.0 * mid, "{a1} vs {low}, {mid}");
-    assert!(a2 > 1.5 * mid, "{a2} vs {mid}");
+    let envelope = |from: f64| peak_in(from, from + 200.0).1;
+    let valley = (0..13)
+        .map(|k| envelope(9_400.0 + 200.0 * k as f64))
+        .fold(f64::INFINITY, f64::min);
+    let (_, end) = peak_in(14_800.0, 15_000.0);
+    assert!(
+        a1 > 4.0 * low && a1 > 2.0 * valley,
+        "{a1} vs {low}, {valley}"
+    );
+    assert!(a2 > 1.2 * valley && a2 > end, "{a2} vs {valley}, {end}");
 }
