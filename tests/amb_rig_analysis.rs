@@ -360,3 +360,79 @@ fn tune_gains_for_the_thesis_critical_speeds() {
     }
     assert!(pl.residual < 1e-6);
 }
+
+#[test]
+fn campbell_and_response_commands_write_csv_and_plots() {
+    let dir = std::env::temp_dir().join(format!("spindle-rig-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |args: &[&str]| {
+        let o = std::process::Command::new(env!("CARGO_BIN_EXE_spindle"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(
+            o.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        String::from_utf8_lossy(&o.stdout).to_string()
+    };
+    let file = rig();
+    let file = file.to_str().unwrap();
+    let (csv, svg) = (dir.join("c.csv"), dir.join("c.svg"));
+    let out = run(&[
+        "campbell",
+        file,
+        "--speed",
+        "rpm=0:20000:250",
+        "--modes",
+        "4",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    assert!(out.contains("critical speeds"), "{out}");
+    assert!(
+        out.contains("every eigenvalue in the left half-plane"),
+        "{out}"
+    );
+    assert!(out.contains("least-damped mode"), "{out}");
+    let s = std::fs::read_to_string(&svg).unwrap();
+    for needle in [
+        "damped natural frequency (Hz)",
+        "rpm",
+        "1× (synchronous)",
+        "7127 rpm (forward)",
+        "12056 rpm (forward)",
+    ] {
+        assert!(s.contains(needle), "Campbell plot lacks {needle:?}");
+    }
+    let c = std::fs::read_to_string(&csv).unwrap();
+    assert!(c.starts_with("rpm,spin_rpm,mode1_freq_Hz,mode1_zeta"));
+    assert_eq!(c.lines().count(), 1 + 81);
+    let (csv, svg) = (dir.join("r.csv"), dir.join("r.svg"));
+    run(&[
+        "response",
+        file,
+        "--speed",
+        "rpm=10000:50000:5000",
+        "--orbit",
+        "orbitA=sensorPosition[1]:sensorPosition[3]",
+        "--outputs",
+        "coilCurrent[1]",
+        "--out",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
+    let c = std::fs::read_to_string(&csv).unwrap();
+    assert!(c.starts_with("rpm,spin_rpm,coilCurrent[1]_amp,coilCurrent[1]_phase_deg,orbitA_major"));
+    assert_eq!(c.lines().count(), 1 + 9);
+    // One plot per unit: currents (A) and orbits (m).
+    let a = std::fs::read_to_string(dir.join("r_A.svg")).unwrap();
+    let m = std::fs::read_to_string(dir.join("r_m.svg")).unwrap();
+    assert!(a.contains("synchronous amplitude (A)") && a.contains("coilCurrent[1]"));
+    assert!(m.contains("orbit semi-major axis (m)") && m.contains("orbitA"));
+    let _ = std::fs::remove_dir_all(dir);
+}

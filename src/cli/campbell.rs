@@ -213,7 +213,7 @@ pub fn csv(res: &CampbellResult, param: &str, shown: &[usize]) -> String {
     for (i, sp) in res.speeds.iter().enumerate() {
         let _ = write!(
             s,
-            "{sp},{}",
+            "{sp},{:.4}",
             res.omegas[i] * 60.0 / (2.0 * std::f64::consts::PI)
         );
         for &t in shown {

@@ -271,7 +271,7 @@ pub fn csv(param: &str, speeds: &[f64], results: &[HarmonicResult], q: &[Quantit
     for (i, sp) in speeds.iter().enumerate() {
         let _ = write!(
             s,
-            "{sp},{}",
+            "{sp},{:.4}",
             results[i].omega * 60.0 / (2.0 * std::f64::consts::PI)
         );
         for x in q {
