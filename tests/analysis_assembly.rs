@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The analyses on a magnetic-bearing loop built as an `Assembly` in Rust (library blocks,
 //! no netlist): a rigid rotor, four eddy-current sensors, a decentralised-by-c.g. PD
 //! controller, four amplifiers and four bearings with negative position stiffness.

@@ -1,3 +1,4 @@
+#![allow(clippy::needless_range_loop)]
 //! The analyses on small systems with closed-form answers, written directly as
 //! `DaeSystem` + `Plant` implementations (independent of the block library and the
 //! netlist language): a mass–spring–damper, and a 4-DOF rigid rotor on isotropic springs

@@ -304,7 +304,7 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
         let fw = whirl.iter().filter(|w| **w == Whirl::Forward).count();
         let bw = whirl.iter().filter(|w| **w == Whirl::Backward).count();
         let label = if fw == 0 && bw == 0 {
-            if whirl.iter().any(|w| *w == Whirl::Mixed) {
+            if whirl.contains(&Whirl::Mixed) {
                 Whirl::Mixed
             } else {
                 Whirl::None

@@ -275,9 +275,9 @@ pub fn synchronous_response<P: Plant + ?Sized>(
         }
     }
     // The angle itself (and anything equal to it) is not periodic: report no phasor.
-    for i in 0..p {
-        if jac.g_names[i] == jac.unknown_names[ia] {
-            yh[i] = c64::new(f64::NAN, f64::NAN);
+    for (v, name) in yh.iter_mut().zip(&jac.g_names) {
+        if *name == jac.unknown_names[ia] {
+            *v = c64::new(f64::NAN, f64::NAN);
         }
     }
     Ok(HarmonicResult {

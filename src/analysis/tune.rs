@@ -95,6 +95,9 @@ pub fn forward_crossing(
     ))
 }
 
+/// Modal analysis with given parameters at a speed: `eval(params, v)`.
+pub type ParamEval<'a> = dyn Fn(&[f64], f64) -> Result<CampbellPoint, String> + 'a;
+
 /// A tuning target.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Target {
@@ -115,7 +118,7 @@ pub struct Placement {
 }
 
 fn residuals(
-    eval: &dyn Fn(&[f64], f64) -> Result<CampbellPoint, String>,
+    eval: &ParamEval,
     params: &[f64],
     targets: &[Target],
 ) -> Result<(Vec<f64>, Vec<Crossing>), String> {
@@ -147,7 +150,7 @@ fn residuals(
 /// Solves for parameters (all positive, as many as targets) meeting the targets, from
 /// `initial`. `eval(params, v)` gives the modal analysis with those parameters at speed v.
 pub fn place(
-    eval: &dyn Fn(&[f64], f64) -> Result<CampbellPoint, String>,
+    eval: &ParamEval,
     initial: &[f64],
     targets: &[Target],
     tol: f64,
