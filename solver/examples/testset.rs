@@ -12,8 +12,8 @@ mod problems;
 
 use problems::*;
 use spindle_solver::{
-    Bdf, DaeSystem, JacobianSink, LinearSolverChoice, MassMatrix, Options, SparsityPattern,
-    StepOutcome, Tolerance,
+    DaeSystem, JacobianSink, LinearSolverChoice, MassMatrix, Options, SparsityPattern, StepOutcome,
+    Tolerance,
 };
 use std::cell::{Cell, RefCell};
 use std::time::Instant;
@@ -58,7 +58,7 @@ fn spindle<S: DaeSystem>(
         let mut o = p.options(rtol);
         o.linear_solver = choice;
         let t0 = Instant::now();
-        let mut s = Bdf::new(sys, 0.0, &p.y0, o).expect("construct");
+        let mut s = p.start(sys, o);
         let r = s.advance_to(p.t_end).expect("solve");
         times.push(t0.elapsed().as_secs_f64());
         assert_eq!(r, StepOutcome::Reached);
@@ -323,6 +323,7 @@ fn main() {
         y0,
         y_ref: vec![],
         atol_scale: vec![1.0; 2 * n],
+        yp0: None,
     };
     let (yref, _, _) = spindle(
         &|| Bruss { n },
@@ -424,6 +425,7 @@ fn crossover(reps: usize) {
             y0,
             y_ref: vec![1.0; 2 * n],
             atol_scale: vec![1.0; 2 * n],
+            yp0: None,
         };
         let (_, sd, td) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Dense);
         let (_, ss, ts) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Sparse);

@@ -5,7 +5,8 @@
 //! * `M = diag(d)` with algebraic set `A = {i : dᵢ = 0}`: Newton on `f_A(t, y) = 0` for
 //!   `y_A` with the matrix `K` whose differential rows are unit rows and algebraic rows
 //!   are `−J_A` (so `K` has the pattern of the iteration matrix and the same dense or
-//!   sparse LU serves), then `y′_d = f_d/d_d` and `y′_A = 0`.
+//!   sparse LU serves), then `y′_d = f_d/d_d` and, from `d/dt f_A = 0`,
+//!   `J_A·y′ = −∂f_A/∂t` — one more solve with `K`.
 //! * General singular `M` (e.g. the transistor amplifier): with the SVD `M = UΣVᵀ`, the
 //!   left null space `W` and right null space `V₀`, Newton on `Wᵀf(t, y + V₀z) = 0` for
 //!   `z`, then `y′ = M⁺f + V₀c` with `(WᵀJV₀)c = −Wᵀ(∂f/∂t + J·M⁺f)`. Dense; done once.
@@ -151,14 +152,18 @@ fn diagonal<S: DaeSystem>(s: &mut Bdf<S>, t: f64, d: &[f64]) -> Result<(), Solve
         ));
     }
     s.ls.jac_valid = false;
-    // y′: differential rows f/d; algebraic rows 0 (as IDACalcIC leaves them: y′ of an
-    // algebraic variable does not enter the DAE, and a zero start makes the first steps'
-    // error estimate for it conservative). On the test set this reproduces IDA's step
-    // sequence; the true d/dt y_A (from J_A·y′ = −∂f_A/∂t) gave bigger, luckier or
-    // unluckier first steps.
+    // y′: differential rows f_d/d_d; algebraic rows from the differentiated constraint
+    // d/dt f_A(t, y) = 0, i.e. J_A·y′ = −∂f_A/∂t, i.e. y′_A = −J_AA⁻¹(∂f_A/∂t + J_Ad·y′_d):
+    // one more solve with K (factorised at the converged y), ∂f/∂t by a forward difference.
+    dfdt(s, t)?;
     for i in 0..n {
-        s.core.yp[i] = if alg[i] { 0.0 } else { s.w.f0[i] / d[i] };
+        s.w.delta[i] = if alg[i] { s.w.f[i] } else { s.w.f0[i] / d[i] };
     }
+    s.lin.factor.solve(&mut s.w.delta);
+    if s.w.delta.iter().any(|v| !v.is_finite()) {
+        return Err(fail(t, "consistent y′ is not finite"));
+    }
+    s.core.yp.copy_from_slice(&s.w.delta);
     Ok(())
 }
 

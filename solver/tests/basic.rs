@@ -110,10 +110,10 @@ fn semi_explicit_dae_known_solution() {
     let mut s = Bdf::new(SemiExplicit, 0.0, &[1.0, 0.7], opts(1e-8, 1e-10)).unwrap();
     assert!(s.y()[1].abs() < 1e-12, "y2(0) = {}", s.y()[1]);
     assert!((s.yp()[0] - (-1.0)).abs() < 1e-10);
-    assert_eq!(
-        s.yp()[1],
-        0.0,
-        "y′ of an algebraic variable starts at 0 (as IDACalcIC)"
+    assert!(
+        (s.yp()[1] - 1.0).abs() < 1e-5,
+        "y2'(0) = {} (consistent: from the differentiated constraint)",
+        s.yp()[1]
     );
     for k in 1..=10 {
         let t = k as f64;
@@ -126,6 +126,84 @@ fn semi_explicit_dae_known_solution() {
         );
         assert!((s.y()[1] - t.sin()).abs() < 1e-6);
     }
+}
+
+/// An algebraic unknown that moves at t0: y0' = 1 − y0, 0 = 2z − y0 − 50 sin t, so
+/// y0 = 1 − e^{−t}, z = y0/2 + 25 sin t and, from the differentiated constraint,
+/// z' = (y0' + 50 cos t)/2 (J_AA = 2, J_Ad = −1, ∂f_A/∂t = −50 cos t).
+struct MovingAlgebraic;
+impl DaeSystem for MovingAlgebraic {
+    fn size(&self) -> usize {
+        2
+    }
+    fn mass(&self) -> MassMatrix {
+        MassMatrix::Diagonal(vec![1.0, 0.0])
+    }
+    fn rhs(&mut self, t: f64, y: &[f64], f: &mut [f64]) {
+        f[0] = 1.0 - y[0];
+        f[1] = 2.0 * y[1] - y[0] - 50.0 * t.sin();
+    }
+}
+
+#[test]
+fn moving_algebraic_unknown_from_rest_and_after_reinit() {
+    // default tolerances, as a model would use them: with y′_A = 0 this stopped at t = 0
+    // with TooManyErrorTestFailures
+    let exact = |t: f64| {
+        let y0 = 1.0 - (-t).exp();
+        [y0, y0 / 2.0 + 25.0 * t.sin()]
+    };
+    let zp = |t: f64| ((-t).exp() + 50.0 * t.cos()) / 2.0;
+    let mut s = Bdf::new(MovingAlgebraic, 0.0, &[0.0, 0.0], Options::default()).unwrap();
+    assert_eq!(s.yp()[0], 1.0);
+    assert!(
+        (s.yp()[1] - zp(0.0)).abs() < 1e-6 * zp(0.0),
+        "z'(0) = {}",
+        s.yp()[1]
+    );
+    assert_eq!(s.advance_to(1.0), Ok(StepOutcome::Reached));
+    let e = exact(1.0);
+    assert!(
+        (s.y()[1] - e[1]).abs() < 1e-4 * e[1].abs(),
+        "{:?} vs {e:?}",
+        s.y()
+    );
+    let y = s.y().to_vec();
+    s.reinit(1.0, &y).unwrap();
+    assert!(
+        (s.yp()[1] - zp(1.0)).abs() < 1e-5 * zp(1.0).abs(),
+        "z'(1) = {}",
+        s.yp()[1]
+    );
+    assert_eq!(s.advance_to(2.0), Ok(StepOutcome::Reached));
+    let e = exact(2.0);
+    assert!(
+        (s.y()[1] - e[1]).abs() < 1e-4 * e[1].abs(),
+        "{:?} vs {e:?}",
+        s.y()
+    );
+}
+
+#[test]
+fn caller_supplied_initial_derivative_is_taken_as_given() {
+    let yp0 = [-1.0, 0.25]; // y2'(0) deliberately not the true 1: used as given
+    let mut s =
+        Bdf::with_initial_derivative(SemiExplicit, 0.0, &[1.0, 0.0], &yp0, opts(1e-8, 1e-10))
+            .unwrap();
+    assert_eq!(s.y(), &[1.0, 0.0]);
+    assert_eq!(s.yp(), &yp0);
+    s.advance_to(1.0).unwrap();
+    let y1 = 1.5 * (-1f64).exp() + 0.5 * (1f64.sin() - 1f64.cos());
+    assert!((s.y()[0] - y1).abs() < 1e-6, "y1 = {} exact {y1}", s.y()[0]);
+    assert!((s.y()[1] - 1f64.sin()).abs() < 1e-6);
+    // a reinit computes y′ consistently again
+    let y = s.y().to_vec();
+    s.reinit(1.0, &y).unwrap();
+    assert!(
+        (s.yp()[1] - 1f64.cos()).abs() < 1e-5,
+        "y2'(1) = {}",
+        s.yp()[1]
+    );
 }
 
 /// Falling ball: h'' = −g, root h = 0.

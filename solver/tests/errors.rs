@@ -177,6 +177,16 @@ fn invalid_inputs() {
         kind(Bdf::new(ok(), f64::INFINITY, &[1.0], Options::default())).kind,
         InvalidInput
     );
+    for yp0 in [&[f64::NAN][..], &[1.0, 2.0][..], &[][..]] {
+        let e = kind(Bdf::with_initial_derivative(
+            ok(),
+            0.0,
+            &[1.0],
+            yp0,
+            Options::default(),
+        ));
+        assert_eq!(e.kind, InvalidInput, "yp0 = {yp0:?}: {e:?}");
+    }
     let bad_opts = [
         Options {
             rtol: -1.0,

@@ -9,7 +9,7 @@ use spindle_solver::*;
 const RTOLS: [f64; 3] = [1e-4, 1e-6, 1e-8];
 
 fn solve<S: DaeSystem>(sys: S, p: &Problem, rtol: f64) -> (Vec<f64>, Stats) {
-    let mut s = Bdf::new(sys, 0.0, &p.y0, p.options(rtol)).unwrap();
+    let mut s = p.start(sys, p.options(rtol));
     assert_eq!(s.advance_to(p.t_end).unwrap(), StepOutcome::Reached);
     assert_eq!(s.t(), p.t_end);
     (s.y().to_vec(), s.stats().clone())

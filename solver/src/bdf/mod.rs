@@ -193,8 +193,33 @@ fn validate_options(o: &Options, n: usize, t: f64) -> Result<Vec<f64>, SolverErr
 impl<S: DaeSystem> Bdf<S> {
     /// Validates inputs, computes consistent initial values if `options.consistent_init`.
     pub fn new(system: S, t0: f64, y0: &[f64], options: Options) -> Result<Self, SolverError> {
+        Self::new_inner(system, t0, y0, None, options)
+    }
+
+    /// Starts from a caller-supplied `y′₀` (e.g. the one a problem specification
+    /// publishes): `y0` and `yp0` are taken as given, as IDA does without IDACalcIC — no
+    /// consistent initialisation and no derivative computation at `t0`; the caller is
+    /// responsible for `M·yp0 = f(t0, y0)` and `0 = f_A(t0, y0)`. A later
+    /// [`Bdf::reinit`] initialises consistently again.
+    pub fn with_initial_derivative(
+        system: S,
+        t0: f64,
+        y0: &[f64],
+        yp0: &[f64],
+        options: Options,
+    ) -> Result<Self, SolverError> {
+        Self::new_inner(system, t0, y0, Some(yp0), options)
+    }
+
+    fn new_inner(
+        system: S,
+        t0: f64,
+        y0: &[f64],
+        yp0: Option<&[f64]>,
+        options: Options,
+    ) -> Result<Self, SolverError> {
         if !t0.is_finite() {
-            return Err(invalid(t0, format!("t0 = {t0} is not finite")));
+            return Err(invalid(t0, format!("t0 = {t0:e} is not finite")));
         }
         let n = system.size();
         if y0.len() != n {
@@ -205,6 +230,17 @@ impl<S: DaeSystem> Bdf<S> {
         }
         if let Some(i) = y0.iter().position(|v| !v.is_finite()) {
             return Err(invalid(t0, format!("y0[{i}] = {} is not finite", y0[i])));
+        }
+        if let Some(yp0) = yp0 {
+            if yp0.len() != n {
+                return Err(invalid(
+                    t0,
+                    format!("yp0 has {} entries for a system of size {n}", yp0.len()),
+                ));
+            }
+            if let Some(i) = yp0.iter().position(|v| !v.is_finite()) {
+                return Err(invalid(t0, format!("yp0[{i}] = {} is not finite", yp0[i])));
+            }
         }
         let atol = validate_options(&options, n, t0)?;
         let mass = Mass::from_system(system.mass(), n, t0)?;
@@ -297,16 +333,24 @@ impl<S: DaeSystem> Bdf<S> {
             w: Work::new(n),
         };
         s.core.yy.copy_from_slice(y0);
-        s.initialise(None)?;
+        s.initialise(None, yp0)?;
         Ok(s)
     }
 
-    /// Consistent values (if asked), history reset, root signs at the start point.
-    fn initialise(&mut self, fired_here: Option<&[usize]>) -> Result<(), SolverError> {
+    /// Consistent values (if asked; `yp0` given: taken as is), history reset, root signs
+    /// at the start point.
+    fn initialise(
+        &mut self,
+        fired_here: Option<&[usize]>,
+        yp0: Option<&[f64]>,
+    ) -> Result<(), SolverError> {
         let t = self.core.tn;
         self.ls.jac_valid = false;
         self.ls.lu_valid = false;
-        if self.n > 0 {
+        if let Some(yp0) = yp0 {
+            self.core.yp.copy_from_slice(yp0);
+            self.compute_ewt()?;
+        } else if self.n > 0 {
             crate::init::consistent_values(self)?;
         }
         self.core.reset_history();
@@ -354,7 +398,7 @@ impl<S: DaeSystem> Bdf<S> {
         if !t.is_finite() {
             return Err(invalid(
                 self.core.tn,
-                format!("reinit at t = {t}, not finite"),
+                format!("reinit at t = {t:e}, not finite"),
             ));
         }
         if y.len() != self.n {
@@ -405,7 +449,7 @@ impl<S: DaeSystem> Bdf<S> {
         };
         self.core.tn = t;
         self.core.yy.copy_from_slice(y);
-        self.initialise(fired.as_deref())
+        self.initialise(fired.as_deref(), None)
     }
 
     /// Dense output at `t` within the last step.

@@ -4,7 +4,7 @@
 //! set defines them.
 #![allow(dead_code, clippy::needless_range_loop, clippy::excessive_precision)]
 
-use spindle_solver::{DaeSystem, JacobianSink, MassMatrix, Options, Tolerance};
+use spindle_solver::{Bdf, DaeSystem, JacobianSink, MassMatrix, Options, Tolerance};
 
 /// A test-set problem: system factory, y0, end time, reference values, tolerances.
 pub struct Problem {
@@ -14,9 +14,20 @@ pub struct Problem {
     pub y_ref: Vec<f64>,
     /// atol_i = rtol · atol_scale_i
     pub atol_scale: Vec<f64>,
+    /// The y′₀ the test set specifies for a DAE (IDA's rows were run from it); `None`:
+    /// the solver computes y′₀ (ODEs: y′₀ = f(0, y₀), the same).
+    pub yp0: Option<Vec<f64>>,
 }
 
 impl Problem {
+    /// The solver at t = 0: from the specified y′₀ if the problem has one.
+    pub fn start<S: DaeSystem>(&self, sys: S, options: Options) -> Bdf<S> {
+        match &self.yp0 {
+            Some(yp0) => Bdf::with_initial_derivative(sys, 0.0, &self.y0, yp0, options),
+            None => Bdf::new(sys, 0.0, &self.y0, options),
+        }
+        .expect("construct")
+    }
     pub fn atol(&self, rtol: f64) -> Vec<f64> {
         self.atol_scale.iter().map(|s| s * rtol).collect()
     }
@@ -94,6 +105,7 @@ pub fn rober() -> Problem {
             0.9999999791665050,
         ],
         atol_scale: vec![1e-4, 1e-2, 1e-2],
+        yp0: None,
     }
 }
 
@@ -162,6 +174,7 @@ pub fn hires() -> Problem {
             0.2850001604814231e-2,
         ],
         atol_scale: vec![1.0; 8],
+        yp0: None,
     }
 }
 
@@ -195,6 +208,7 @@ pub fn vdpol() -> Problem {
         y0: vec![2.0, 0.0],
         y_ref: vec![0.1706167732170469e1, -0.8928097010248125e-3],
         atol_scale: vec![1.0; 2],
+        yp0: None,
     }
 }
 
@@ -285,6 +299,11 @@ impl DaeSystem for Akzo {
 
 pub fn akzo() -> Problem {
     let y0 = vec![0.444, 0.00123, 0.0, 0.007, 0.0, KS * 0.444 * 0.007];
+    // the test set's y′₀: f(0, y₀) for the five differential components, 0 for the
+    // algebraic one (its true value, from the differentiated constraint, is ≈ −0.0415)
+    let mut yp0 = vec![0.0; 6];
+    Akzo.rhs(0.0, &y0, &mut yp0);
+    yp0[5] = 0.0;
     Problem {
         name: "akzo",
         t_end: 180.0,
@@ -298,6 +317,7 @@ pub fn akzo() -> Problem {
             0.4873531310307455e-2,
         ],
         atol_scale: vec![1.0; 6],
+        yp0: Some(yp0),
     }
 }
 
