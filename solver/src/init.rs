@@ -117,32 +117,54 @@ fn diagonal<S: DaeSystem>(s: &mut Bdf<S>, t: f64, d: &[f64]) -> Result<(), Solve
         }
         return Ok(());
     }
+    // Difference-quotient J: if Newton fails with forward differences, start again with
+    // backward ones (after an event the state sits within one increment of a kink of f,
+    // where a forward quotient mixes the slopes of both sides; see `newton::solve`).
+    let fd = !(s.options.use_analytic_jacobian && s.ls.analytic == Some(true));
+    let y_start = s.core.yy.clone();
     let mut converged = false;
-    for _ in 0..MAXIT {
-        rhs_at(s, t)?;
-        eval_jacobian(s, t, false).map_err(|e| from_failure(t, e))?;
-        factor_k(s, t, &alg)?;
-        if converged {
-            break;
+    for backward in [false, true] {
+        if backward {
+            if converged || !fd {
+                break;
+            }
+            s.core.yy.copy_from_slice(&y_start);
+            s.compute_ewt()?;
         }
-        for i in 0..n {
-            s.w.delta[i] = if alg[i] { s.w.f0[i] } else { 0.0 };
-        }
-        s.lin.factor.solve(&mut s.w.delta);
-        for i in 0..n {
-            if alg[i] {
-                s.core.yy[i] += s.w.delta[i];
+        let mut diverged = false;
+        for _ in 0..MAXIT {
+            rhs_at(s, t)?;
+            s.lin.fd.backward = backward;
+            let r = eval_jacobian(s, t, false);
+            s.lin.fd.backward = false;
+            r.map_err(|e| from_failure(t, e))?;
+            factor_k(s, t, &alg)?;
+            if converged {
+                break;
+            }
+            for i in 0..n {
+                s.w.delta[i] = if alg[i] { s.w.f0[i] } else { 0.0 };
+            }
+            s.lin.factor.solve(&mut s.w.delta);
+            for i in 0..n {
+                if alg[i] {
+                    s.core.yy[i] += s.w.delta[i];
+                }
+            }
+            if s.core.yy.iter().any(|v| !v.is_finite()) {
+                diverged = true;
+                break;
+            }
+            s.compute_ewt()?;
+            if wrms(&s.w.delta, &s.w.ewt) <= 1e-6 {
+                converged = true;
             }
         }
-        if s.core.yy.iter().any(|v| !v.is_finite()) {
+        if diverged && (backward || !fd) {
             return Err(fail(
                 t,
                 "Newton iteration for the algebraic variables diverged",
             ));
-        }
-        s.compute_ewt()?;
-        if wrms(&s.w.delta, &s.w.ewt) <= 1e-6 {
-            converged = true;
         }
     }
     if !converged {

@@ -20,6 +20,8 @@ pub(crate) struct FdJacobian {
     group_ptr: Vec<usize>,
     groups: Vec<usize>,
     inc: Vec<f64>,
+    /// Backward differences (set by Newton for one retry, see `newton::solve`).
+    pub backward: bool,
     ytmp: Vec<f64>,
     f1: Vec<f64>,
 }
@@ -78,6 +80,7 @@ impl FdJacobian {
             group_ptr,
             groups,
             inc: vec![0.0; n],
+            backward: false,
             ytmp: vec![0.0; n],
             f1: vec![0.0; n],
         }
@@ -108,6 +111,9 @@ impl FdJacobian {
                 let mut d = srur * y[j].abs().max(1.0 / ewt[j]);
                 if d.is_nan() || d <= 0.0 || !d.is_finite() {
                     d = srur;
+                }
+                if self.backward {
+                    d = -d;
                 }
                 let yj = y[j] + d;
                 self.inc[j] = yj - y[j];

@@ -158,6 +158,7 @@ pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Fail
         ));
     }
     let mut force_jac = false;
+    let mut flip = false;
     loop {
         // (re)build the iteration matrix when needed
         let cjratio = if s.ls.lu_valid { cj / s.ls.cj_lu } else { 0.0 };
@@ -177,7 +178,10 @@ pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Fail
                             MSBJ_FD
                         }
             {
-                eval_jacobian(s, t_new, true)?;
+                s.lin.fd.backward = flip;
+                let r = eval_jacobian(s, t_new, true);
+                s.lin.fd.backward = false;
+                r?;
                 jac_fresh = true;
             }
             match factorize(s, cj) {
@@ -264,6 +268,16 @@ pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Fail
         }
         if !jac_fresh {
             // retry once with a fresh Jacobian at the same step
+            force_jac = true;
+            continue;
+        }
+        if !flip && !(s.options.use_analytic_jacobian && s.ls.analytic == Some(true)) {
+            // A fresh difference-quotient J failed: retry once with backward differences.
+            // Right after an event the state sits within one increment of a kink of f
+            // (a limiter at its bound): a forward quotient then mixes the slopes of both
+            // sides and Newton diverges however small the step; the backward one sees the
+            // side the state is on.
+            flip = true;
             force_jac = true;
             continue;
         }
