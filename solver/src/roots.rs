@@ -125,7 +125,15 @@ pub(crate) fn init_roots<S: DaeSystem>(
         eval_g(s, t + dt, true, 2)?;
         for i in 0..nr {
             if s.roots.refsign[i] == 0 {
-                s.roots.refsign[i] = sign(s.roots.scratch.gmid[i]);
+                // the direction g moves in, not the sign of g(t + dt): after an event the
+                // state may sit on the old side of the surface by more than dt·|g′| (a
+                // limiter input left 2e-7 short of its bound by the Newton tolerance of
+                // the algebraic loop), and the crossing was then reported a second time
+                let dg = s.roots.scratch.gmid[i] - s.roots.g_now[i];
+                s.roots.refsign[i] = match sign(dg) {
+                    0 => sign(s.roots.scratch.gmid[i]),
+                    d => d,
+                };
             }
         }
     }
