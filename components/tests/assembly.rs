@@ -788,14 +788,23 @@ fn nonlinear_loop_simulates_with_analytic_and_fd_jacobians_alike() {
     let (b, eb) = run(false);
     assert!(ea >= 2 && ea == eb, "{ea} vs {eb} limiter events");
     assert!(a.stats.jacobian_evaluations > 0);
-    for (x, y) in a
-        .column("add.y")
-        .unwrap()
-        .iter()
-        .zip(b.column("add.y").unwrap())
-    {
-        assert!((x - y).abs() < 1e-6, "{x} vs {y}");
+    // Rows at event times are recorded where each run located the event; the two runs
+    // place a crossing a few 1e-8 s apart, and at the kink add.y moves at ~13/s, so
+    // those rows are compared through their times, the grid rows through their values.
+    assert_eq!(a.time.len(), b.time.len());
+    let (ya, yb) = (a.column("add.y").unwrap(), b.column("add.y").unwrap());
+    let mut grid_rows = 0;
+    for i in 0..a.time.len() {
+        let (ta, tb) = (a.time[i], b.time[i]);
+        let on_grid = ((ta / 0.01).round() * 0.01 - ta).abs() < 1e-9;
+        if on_grid && ta == tb {
+            grid_rows += 1;
+            assert!((ya[i] - yb[i]).abs() < 1e-6, "t = {ta}: {} vs {}", ya[i], yb[i]);
+        } else {
+            assert!((ta - tb).abs() < 1e-6, "event located at {ta} vs {tb}");
+        }
     }
+    assert!(grid_rows >= 100, "only {grid_rows} grid rows compared");
     // the loop equation holds along the run: add.y = lim(10 (r − add.y)) + lag.y
     assert!(a.column("add.y").unwrap().iter().all(|v| v.abs() < 2.5));
 }
