@@ -799,7 +799,12 @@ fn nonlinear_loop_simulates_with_analytic_and_fd_jacobians_alike() {
         let on_grid = ((ta / 0.01).round() * 0.01 - ta).abs() < 1e-9;
         if on_grid && ta == tb {
             grid_rows += 1;
-            assert!((ya[i] - yb[i]).abs() < 1e-6, "t = {ta}: {} vs {}", ya[i], yb[i]);
+            assert!(
+                (ya[i] - yb[i]).abs() < 1e-6,
+                "t = {ta}: {} vs {}",
+                ya[i],
+                yb[i]
+            );
         } else {
             assert!((ta - tb).abs() < 1e-6, "event located at {ta} vs {tb}");
         }
