@@ -12,8 +12,7 @@ mod problems;
 
 use problems::*;
 use spindle_solver::{
-    DaeSystem, JacobianSink, LinearSolverChoice, MassMatrix, Options, SparsityPattern, StepOutcome,
-    Tolerance,
+    DaeSystem, JacobianSink, LinearSolverChoice, MassMatrix, Options, StepOutcome, Tolerance,
 };
 use std::cell::{Cell, RefCell};
 use std::time::Instant;
@@ -157,74 +156,6 @@ fn diffsol_run<S: DaeSystem>(
     (y, steps, lu, f, median(times))
 }
 
-/// 1-D Brusselator with N points (2N unknowns), analytic Jacobian and band sparsity.
-struct Bruss {
-    n: usize,
-}
-impl DaeSystem for Bruss {
-    fn size(&self) -> usize {
-        2 * self.n
-    }
-    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
-        let n = self.n;
-        let c = 0.02 * ((n + 1) as f64).powi(2);
-        for i in 0..n {
-            let (u, v) = (y[2 * i], y[2 * i + 1]);
-            let (ul, vl) = if i == 0 {
-                (1.0, 3.0)
-            } else {
-                (y[2 * i - 2], y[2 * i - 1])
-            };
-            let (ur, vr) = if i + 1 == n {
-                (1.0, 3.0)
-            } else {
-                (y[2 * i + 2], y[2 * i + 3])
-            };
-            f[2 * i] = 1.0 + u * u * v - 4.0 * u + c * (ul - 2.0 * u + ur);
-            f[2 * i + 1] = 3.0 * u - u * u * v + c * (vl - 2.0 * v + vr);
-        }
-    }
-    fn jacobian(&mut self, _t: f64, y: &[f64], j: &mut dyn JacobianSink) -> bool {
-        let n = self.n;
-        let c = 0.02 * ((n + 1) as f64).powi(2);
-        for i in 0..n {
-            let (u, v) = (y[2 * i], y[2 * i + 1]);
-            let (a, b) = (2 * i, 2 * i + 1);
-            j.add(a, a, 2.0 * u * v - 4.0 - 2.0 * c);
-            j.add(a, b, u * u);
-            j.add(b, a, 3.0 - 2.0 * u * v);
-            j.add(b, b, -u * u - 2.0 * c);
-            if i > 0 {
-                j.add(a, a - 2, c);
-                j.add(b, b - 2, c);
-            }
-            if i + 1 < n {
-                j.add(a, a + 2, c);
-                j.add(b, b + 2, c);
-            }
-        }
-        true
-    }
-    fn sparsity(&self) -> Option<SparsityPattern> {
-        let n = self.n;
-        let mut e = Vec::new();
-        for i in 0..n {
-            let (a, b) = (2 * i, 2 * i + 1);
-            e.extend([(a, a), (a, b), (b, a), (b, b)]);
-            if i > 0 {
-                e.extend([(a, a - 2), (b, b - 2)]);
-            }
-            if i + 1 < n {
-                e.extend([(a, a + 2), (b, b + 2)]);
-            }
-        }
-        Some(SparsityPattern {
-            n: 2 * n,
-            entries: e,
-        })
-    }
-}
-
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let json = args.iter().any(|a| a == "--json");
@@ -307,16 +238,7 @@ fn main() {
     bench!(akzo(), || Akzo);
     // dense vs sparse LU on 600 unknowns (reference: the dense solution at rtol/100)
     let n = 300;
-    let y0: Vec<f64> = (0..2 * n)
-        .map(|k| {
-            let x = (k / 2 + 1) as f64 / (n + 1) as f64;
-            if k % 2 == 0 {
-                1.0 + (2.0 * std::f64::consts::PI * x).sin()
-            } else {
-                3.0
-            }
-        })
-        .collect();
+    let y0 = bruss_y0(n);
     let mut reference = Problem {
         name: "bruss600",
         t_end: 10.0,
@@ -326,7 +248,7 @@ fn main() {
         yp0: None,
     };
     let (yref, _, _) = spindle(
-        &|| Bruss { n },
+        &|| Bruss { n, alpha: 0.02 },
         &reference,
         1e-10,
         1,
@@ -339,7 +261,13 @@ fn main() {
             (LinearSolverChoice::Dense, "spindle-dense"),
             (LinearSolverChoice::Sparse, "spindle-sparse"),
         ] {
-            let (y, st, sec) = spindle(&|| Bruss { n }, &reference, rtol, breps, choice);
+            let (y, st, sec) = spindle(
+                &|| Bruss { n, alpha: 0.02 },
+                &reference,
+                rtol,
+                breps,
+                choice,
+            );
             rows.push(Row {
                 problem: "bruss600",
                 solver: name,
@@ -409,16 +337,7 @@ fn print_row(r: &Row, json: bool) {
 /// Dense vs sparse LU on the Brusselator for growing sizes (where `Auto` should switch).
 fn crossover(reps: usize) {
     for n in [10usize, 20, 30, 50, 100, 200] {
-        let y0: Vec<f64> = (0..2 * n)
-            .map(|k| {
-                let x = (k / 2 + 1) as f64 / (n + 1) as f64;
-                if k % 2 == 0 {
-                    1.0 + (2.0 * std::f64::consts::PI * x).sin()
-                } else {
-                    3.0
-                }
-            })
-            .collect();
+        let y0 = bruss_y0(n);
         let p = Problem {
             name: "bruss",
             t_end: 10.0,
@@ -427,8 +346,20 @@ fn crossover(reps: usize) {
             atol_scale: vec![1.0; 2 * n],
             yp0: None,
         };
-        let (_, sd, td) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Dense);
-        let (_, ss, ts) = spindle(&|| Bruss { n }, &p, 1e-6, reps, LinearSolverChoice::Sparse);
+        let (_, sd, td) = spindle(
+            &|| Bruss { n, alpha: 0.02 },
+            &p,
+            1e-6,
+            reps,
+            LinearSolverChoice::Dense,
+        );
+        let (_, ss, ts) = spindle(
+            &|| Bruss { n, alpha: 0.02 },
+            &p,
+            1e-6,
+            reps,
+            LinearSolverChoice::Sparse,
+        );
         println!(
             "unknowns {:4}: dense {:8.3} ms ({} LU), sparse {:8.3} ms ({} LU), sparse/dense {:.2}",
             2 * n,

@@ -2,6 +2,9 @@
 
 use spindle_solver::*;
 
+mod problems;
+use problems::{bruss_y0, Bruss};
+
 /// idaRoberts_dns: y1′ = −0.04y1 + 1e4 y2 y3, y2′ = 0.04y1 − 1e4 y2 y3 − 3e7 y2²,
 /// 0 = y1 + y2 + y3 − 1; roots g1 = y1 − 1e-4, g2 = y3 − 0.01.
 struct RobertsDae;
@@ -90,87 +93,6 @@ fn ida_roberts_dns_both_roots_and_final_value() {
     }
     // the algebraic constraint holds at the end
     assert!((s.y().iter().sum::<f64>() - 1.0).abs() < 1e-12);
-}
-
-/// 1-D Brusselator (Hairer & Wanner's BRUSS), N grid points, 2N unknowns interleaved
-/// (u_i, v_i), with analytic Jacobian and its band sparsity.
-struct Bruss {
-    n: usize,
-    alpha: f64,
-}
-
-impl DaeSystem for Bruss {
-    fn size(&self) -> usize {
-        2 * self.n
-    }
-    fn rhs(&mut self, _t: f64, y: &[f64], f: &mut [f64]) {
-        let n = self.n;
-        let c = self.alpha * ((n + 1) as f64).powi(2);
-        for i in 0..n {
-            let (u, v) = (y[2 * i], y[2 * i + 1]);
-            let (ul, vl) = if i == 0 {
-                (1.0, 3.0)
-            } else {
-                (y[2 * i - 2], y[2 * i - 1])
-            };
-            let (ur, vr) = if i + 1 == n {
-                (1.0, 3.0)
-            } else {
-                (y[2 * i + 2], y[2 * i + 3])
-            };
-            f[2 * i] = 1.0 + u * u * v - 4.0 * u + c * (ul - 2.0 * u + ur);
-            f[2 * i + 1] = 3.0 * u - u * u * v + c * (vl - 2.0 * v + vr);
-        }
-    }
-    fn jacobian(&mut self, _t: f64, y: &[f64], j: &mut dyn JacobianSink) -> bool {
-        let n = self.n;
-        let c = self.alpha * ((n + 1) as f64).powi(2);
-        for i in 0..n {
-            let (u, v) = (y[2 * i], y[2 * i + 1]);
-            let (a, b) = (2 * i, 2 * i + 1);
-            j.add(a, a, 2.0 * u * v - 4.0 - 2.0 * c);
-            j.add(a, b, u * u);
-            j.add(b, a, 3.0 - 2.0 * u * v);
-            j.add(b, b, -u * u - 2.0 * c);
-            if i > 0 {
-                j.add(a, a - 2, c);
-                j.add(b, b - 2, c);
-            }
-            if i + 1 < n {
-                j.add(a, a + 2, c);
-                j.add(b, b + 2, c);
-            }
-        }
-        true
-    }
-    fn sparsity(&self) -> Option<SparsityPattern> {
-        let n = self.n;
-        let mut e = Vec::new();
-        for i in 0..n {
-            let (a, b) = (2 * i, 2 * i + 1);
-            e.extend([(a, a), (a, b), (b, a), (b, b)]);
-            if i > 0 {
-                e.extend([(a, a - 2), (b, b - 2)]);
-            }
-            if i + 1 < n {
-                e.extend([(a, a + 2), (b, b + 2)]);
-            }
-        }
-        Some(SparsityPattern {
-            n: 2 * n,
-            entries: e,
-        })
-    }
-}
-
-fn bruss_y0(n: usize) -> Vec<f64> {
-    let mut y = vec![0.0; 2 * n];
-    for i in 0..n {
-        let x = (i + 1) as f64 / (n + 1) as f64;
-        y[2 * i] = 1.0 + (2.0 * std::f64::consts::PI * x).sin();
-        y[2 * i + 1] = 3.0;
-    }
-    y
 }
 
 #[test]
