@@ -348,6 +348,13 @@ mod tests {
             .series("c", vec![(0.0, 0.0), (1.0, -1.0)]);
         assert!(c.to_svg().is_ok());
         assert!(c.save(Path::new("x.jpeg")).is_err());
+        // Spans that overflow, and a log axis over 600 decades, still draw.
+        let c = Chart::new("huge", "x", "y").series("c", vec![(0.0, 1e308), (1.0, -1e308)]);
+        assert!(c.to_svg().is_ok());
+        let c = Chart::new("wide", "x", "y")
+            .log_y()
+            .series("c", vec![(0.0, 1e-300), (1.0, 1e300)]);
+        assert!(c.to_svg().is_ok());
         assert!(check_path(Path::new("a.jpeg")).is_err());
         assert!(check_path(Path::new("a.PNG")).is_ok());
     }

@@ -1,9 +1,8 @@
 //! Drawing the chart model with plotters: one panel per chart, stacked into one SVG or
 //! PNG image.
 
-use std::path::Path;
-
 use std::ops::Range;
+use std::path::Path;
 
 use plotters::coord::ranged1d::{DefaultFormatting, KeyPointHint};
 use plotters::coord::types::RangedCoordf64;
@@ -12,7 +11,7 @@ use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
 use super::pixel_text::PixelText;
-use super::thin::{clip_polyline, Rect};
+use super::thin::clip_polyline;
 use super::ticks::{log_tick_label, tick_label, ticks, Ticks};
 use super::{Axis, Chart, Dash, LegendCorner, Marker, Rgb, Scale, Style};
 
@@ -255,20 +254,53 @@ where
         .y_label_formatter(&|v| y.label(*v))
         .draw()
         .map_err(e)?;
-    let plot_rect: Rect = ((x.lo, x.hi), (y.lo, y.hi));
     ctx.draw_series(std::iter::once(Rectangle::new(
         [(x.lo, y.lo), (x.hi, y.hi)],
         RGBColor(51, 51, 51).stroke_width(px(1) as u32),
     )))
     .map_err(e)?;
 
+    draw_lines(&mut ctx, chart, &x, &y)?;
+    draw_markers(&mut ctx, area, chart, &x, &y)?;
+
+    if chart.series.iter().any(|s| !s.name.is_empty()) {
+        ctx.configure_series_labels()
+            .background_style(WHITE.mix(0.9))
+            .border_style(RGBColor(153, 153, 153))
+            .label_font(font(LABEL_FONT))
+            .margin(px(8))
+            .legend_area_size(px(32))
+            .position(match chart.legend {
+                LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
+                LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
+            })
+            .draw()
+            .map_err(e)?;
+    }
+    Ok(())
+}
+
+/// The chart's coordinate system in plotters.
+type Plot<'a, DB> = ChartContext<'a, DB, Cartesian2d<AxisCoord, AxisCoord>>;
+
+/// The series, cut to the plot, each listed once in the legend.
+fn draw_lines<DB: DrawingBackend>(
+    ctx: &mut Plot<'_, DB>,
+    chart: &Chart,
+    x: &Frame,
+    y: &Frame,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     for s in &chart.series {
         let mapped: Vec<Option<(f64, f64)>> = s
             .points
             .iter()
             .map(|&(px, py)| Some((axis_value(x.scale, px)?, axis_value(y.scale, py)?)))
             .collect();
-        let mut runs = clip_polyline(&mapped, plot_rect);
+        let mut runs = clip_polyline(&mapped, ((x.lo, x.hi), (y.lo, y.hi)));
         if runs.is_empty() {
             runs.push(Vec::new()); // still listed in the legend
         }
@@ -286,7 +318,21 @@ where
             }
         }
     }
+    Ok(())
+}
 
+/// The markers: a ring at each point and its label beside it.
+fn draw_markers<DB: DrawingBackend>(
+    ctx: &mut Plot<'_, DB>,
+    area: &DrawingArea<DB, Shift>,
+    chart: &Chart,
+    x: &Frame,
+    y: &Frame,
+) -> Result<(), String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
     let plot_right = ctx.backend_coord(&(x.hi, y.hi)).0;
     let shown: Vec<(&Marker, (f64, f64))> = chart
         .markers
@@ -327,21 +373,6 @@ where
                 + Text::new(m.label.clone(), offset, text),
         ))
         .map_err(e)?;
-    }
-
-    if chart.series.iter().any(|s| !s.name.is_empty()) {
-        ctx.configure_series_labels()
-            .background_style(WHITE.mix(0.9))
-            .border_style(RGBColor(153, 153, 153))
-            .label_font(font(LABEL_FONT))
-            .margin(px(8))
-            .legend_area_size(px(32))
-            .position(match chart.legend {
-                LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
-                LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
-            })
-            .draw()
-            .map_err(e)?;
     }
     Ok(())
 }
