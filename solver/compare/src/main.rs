@@ -1,8 +1,10 @@
 //! Benchmark on the IVP test set: ROBER, HIRES, VDPOL (μ = 1000), Chemical Akzo Nobel at
 //! rtol 1e-4 / 1e-6 / 1e-8, solved by this crate and by diffsol (BDF, faer backend),
-//! plus a 600-unknown Brusselator through the dense and the sparse LU.
+//! plus a 600-unknown Brusselator through the dense and the sparse LU; with `--large`
+//! the Brusselator at 600 to 60,000 unknowns against SUNDIALS IDA + KLU (`large.rs`).
 //!
 //! `cargo run --release --manifest-path solver/compare/Cargo.toml -- [--json] [--reps N]`
+//! `cargo run --release --manifest-path solver/compare/Cargo.toml -- --large [--reps N] [--no-ida]`
 //!
 //! A crate of its own, outside the workspace, so that diffsol and what it pulls in stay
 //! out of the workspace's dependency graph.
@@ -10,6 +12,7 @@
 //! One line per (problem, rtol, solver); `seconds` is the median of `--reps` (default 21)
 //! complete solves (construction, consistent initialisation and integration to t_end).
 
+mod large;
 #[path = "../../tests/problems/mod.rs"]
 mod problems;
 
@@ -170,6 +173,29 @@ fn main() {
         .unwrap_or(21usize)
         .max(1);
     let skip_diffsol = args.iter().any(|a| a == "--no-diffsol");
+    if let Some(i) = args.iter().position(|a| a == "--large-child") {
+        if let Err(e) = large::child(&args[i + 1..]) {
+            eprintln!("{e}");
+            std::process::exit(1);
+        }
+        return;
+    }
+    if args.iter().any(|a| a == "--large") {
+        let with_ida = !args.iter().any(|a| a == "--no-ida");
+        let reps = args
+            .iter()
+            .position(|a| a == "--reps")
+            .and_then(|i| args.get(i + 1))
+            .and_then(|v| v.parse().ok())
+            .unwrap_or(5usize)
+            .max(1);
+        // grid points (unknowns = 2 × points)
+        if let Err(e) = large::run(reps, with_ida, &[1e-4, 1e-6], &[300, 3_000, 30_000]) {
+            eprintln!("error: {e}");
+            std::process::exit(1);
+        }
+        return;
+    }
     if args.iter().any(|a| a == "--crossover") {
         crossover(reps);
         return;
