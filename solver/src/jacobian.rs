@@ -10,8 +10,55 @@
 use crate::linalg::Csc;
 use crate::system::DaeSystem;
 
-/// Column colouring of the declared pattern and where each declared entry is stored.
+/// Difference-quotient Jacobian. Its colouring and workspace (about as large as the
+/// pattern itself) are built at the first evaluation, so a system whose analytic
+/// Jacobian is used never pays for them.
 pub(crate) struct FdJacobian {
+    colouring: Option<Colouring>,
+    /// Backward differences (set by Newton for one retry, see `newton::solve`).
+    pub backward: bool,
+}
+
+impl FdJacobian {
+    pub fn deferred() -> Self {
+        FdJacobian {
+            colouring: None,
+            backward: false,
+        }
+    }
+
+    /// Fills `jvals` (zeroed by the caller, stored on `storage`) with the difference
+    /// quotients at (t, y), where `f0 = f(t, y)`. Returns the number of `f` evaluations,
+    /// or `Err` if `f` returned a non-finite value.
+    #[allow(clippy::too_many_arguments)]
+    pub fn compute<S: DaeSystem>(
+        &mut self,
+        sys: &mut S,
+        storage: &Csc,
+        t: f64,
+        y: &[f64],
+        f0: &[f64],
+        ewt: &[f64],
+        jvals: &mut [f64],
+    ) -> Result<usize, usize> {
+        let colouring = self
+            .colouring
+            .get_or_insert_with(|| Colouring::new(declared_pattern(sys, storage.n), storage));
+        colouring.compute(sys, t, y, f0, ewt, jvals, self.backward)
+    }
+}
+
+/// The system's declared pattern of `∂f/∂y` (entries outside the system dropped; they
+/// were rejected at construction), or the full pattern when it declares none.
+fn declared_pattern<S: DaeSystem>(sys: &S, n: usize) -> Csc {
+    match sys.sparsity() {
+        None => Csc::full(n),
+        Some(p) => Csc::from_entries(n, p.entries.into_iter().filter(|&(r, c)| r < n && c < n)),
+    }
+}
+
+/// Column colouring of the declared pattern and where each declared entry is stored.
+struct Colouring {
     /// Declared pattern (entries of `∂f/∂y` that may be non-zero).
     pat: Csc,
     /// For each declared entry, its index in the storage pattern of `J`.
@@ -20,15 +67,13 @@ pub(crate) struct FdJacobian {
     group_ptr: Vec<usize>,
     groups: Vec<usize>,
     inc: Vec<f64>,
-    /// Backward differences (set by Newton for one retry, see `newton::solve`).
-    pub backward: bool,
     ytmp: Vec<f64>,
     f1: Vec<f64>,
 }
 
-impl FdJacobian {
+impl Colouring {
     /// `pat`: declared pattern; `storage`: the pattern `J` is stored on (a superset).
-    pub fn new(pat: Csc, storage: &Csc) -> Self {
+    fn new(pat: Csc, storage: &Csc) -> Self {
         let n = pat.n;
         let store = (0..n)
             .flat_map(|j| (pat.col_ptr[j]..pat.col_ptr[j + 1]).map(move |k| (k, j)))
@@ -74,26 +119,23 @@ impl FdJacobian {
             groups[fill[c]] = j;
             fill[c] += 1;
         }
-        FdJacobian {
+        Colouring {
             pat,
             store,
             group_ptr,
             groups,
             inc: vec![0.0; n],
-            backward: false,
             ytmp: vec![0.0; n],
             f1: vec![0.0; n],
         }
     }
 
-    pub fn colours(&self) -> usize {
+    fn colours(&self) -> usize {
         self.group_ptr.len() - 1
     }
 
-    /// Fills `jvals` (zeroed by the caller) with the difference quotients at (t, y), where
-    /// `f0 = f(t, y)`. Returns the number of `f` evaluations, or `Err` if `f` returned a
-    /// non-finite value.
-    pub fn compute<S: DaeSystem>(
+    #[allow(clippy::too_many_arguments)]
+    fn compute<S: DaeSystem>(
         &mut self,
         sys: &mut S,
         t: f64,
@@ -101,6 +143,7 @@ impl FdJacobian {
         f0: &[f64],
         ewt: &[f64],
         jvals: &mut [f64],
+        backward: bool,
     ) -> Result<usize, usize> {
         let srur = f64::EPSILON.sqrt();
         self.ytmp.copy_from_slice(y);
@@ -112,7 +155,7 @@ impl FdJacobian {
                 if d.is_nan() || d <= 0.0 || !d.is_finite() {
                     d = srur;
                 }
-                if self.backward {
+                if backward {
                     d = -d;
                 }
                 let yj = y[j] + d;
@@ -157,10 +200,10 @@ mod tests {
             }
         }
         let pat = Csc::from_entries(n, e.into_iter());
-        let fd = FdJacobian::new(pat.clone(), &pat);
+        let fd = Colouring::new(pat.clone(), &pat);
         assert_eq!(fd.colours(), 3);
         let full = Csc::full(n);
-        let fd = FdJacobian::new(full.clone(), &full);
+        let fd = Colouring::new(full.clone(), &full);
         assert_eq!(fd.colours(), n);
     }
 }

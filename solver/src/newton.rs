@@ -86,7 +86,10 @@ pub(crate) fn eval_jacobian<S: DaeSystem>(
             ls.analytic = Some(false);
         }
         lin.j_vals.iter_mut().for_each(|v| *v = 0.0);
-        match lin.fd.compute(system, t, y, &w.f0, &w.ewt, &mut lin.j_vals) {
+        match lin
+            .fd
+            .compute(system, &lin.csc, t, y, &w.f0, &w.ewt, &mut lin.j_vals)
+        {
             Ok(k) => stats.rhs_evaluations += k,
             Err(k) => {
                 stats.rhs_evaluations += k;

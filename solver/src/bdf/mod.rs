@@ -289,11 +289,8 @@ impl<S: DaeSystem> Bdf<S> {
                     .chain(m_entries.iter().map(|&(r, c, _)| (r, c))),
             )
         };
-        let fd_pat = match &declared {
-            None => Csc::full(n),
-            Some(e) => Csc::from_entries(n, e.iter().copied()),
-        };
-        let fd = FdJacobian::new(fd_pat, &csc);
+        drop(declared);
+        let fd = FdJacobian::deferred();
         let nnz = csc.nnz();
         let mut m_vals = vec![0.0; nnz];
         for &(r, c, v) in &m_entries {
