@@ -29,7 +29,10 @@ fn main() {
         .opt_level(3)
         .compile("brusselator_ida");
     if let Some(lib) = std::env::var_os("SUNDIALS_LIB_DIR") {
-        println!("cargo::rustc-link-search=native={}", PathBuf::from(lib).display());
+        println!(
+            "cargo::rustc-link-search=native={}",
+            PathBuf::from(lib).display()
+        );
     }
     for lib in [
         "sundials_ida",

@@ -28,6 +28,7 @@ struct ChildRun {
     lu: usize,
     fevals: usize,
     seconds: f64,
+    cpu_seconds: f64,
     peak_rss_kib: usize,
     y: Vec<f64>,
 }
@@ -119,6 +120,29 @@ mod ida {
 const IDA_MISSING: &str = "this build has no SUNDIALS IDA: install libsundials-dev (see \
      solver/compare/README.md) and rebuild, or pass --no-ida";
 
+/// CPU time of this process (`CLOCK_PROCESS_CPUTIME_ID`): unlike wall time, not
+/// inflated by other processes on a shared machine.
+fn cpu_seconds() -> f64 {
+    #[repr(C)]
+    struct Timespec {
+        tv_sec: i64,
+        tv_nsec: i64,
+    }
+    extern "C" {
+        fn clock_gettime(clock: i32, ts: *mut Timespec) -> i32;
+    }
+    const CLOCK_PROCESS_CPUTIME_ID: i32 = 2;
+    let mut ts = Timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: ts is a valid timespec for the call to fill.
+    if unsafe { clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &mut ts) } != 0 {
+        return f64::NAN;
+    }
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
 fn peak_rss_kib() -> usize {
     std::fs::read_to_string("/proc/self/status")
         .ok()
@@ -140,8 +164,12 @@ pub fn child(args: &[String]) -> Result<(), String> {
     let rtol: f64 = rtol.parse().map_err(|_| "RTOL: not a number")?;
     let reps: usize = reps.parse().map_err(|_| "REPS: not an integer")?;
     let mut times = Vec::new();
+    let mut cpu_times = Vec::new();
     let mut last = None;
+    // the peak of the first solve: later ones may add allocator fragmentation
+    let mut peak = 0;
     for _ in 0..reps.max(1) {
+        let c0 = cpu_seconds();
         let t0 = Instant::now();
         let solve = match solver.as_str() {
             "spindle" => spindle_solve(points, rtol)?,
@@ -157,19 +185,23 @@ pub fn child(args: &[String]) -> Result<(), String> {
             other => return Err(format!("unknown solver `{other}`")),
         };
         times.push(t0.elapsed().as_secs_f64());
+        cpu_times.push(cpu_seconds() - c0);
+        if last.is_none() {
+            peak = peak_rss_kib();
+        }
         last = Some(solve);
     }
     let s = last.ok_or("no run")?;
     let bytes: Vec<u8> = s.y.iter().flat_map(|v| v.to_le_bytes()).collect();
     std::fs::write(out, bytes).map_err(|e| format!("{out}: {e}"))?;
     println!(
-        "steps={} jac={} lu={} fevals={} seconds={:e} peak_rss_kib={}",
+        "steps={} jac={} lu={} fevals={} seconds={:e} cpu_seconds={:e} peak_rss_kib={peak}",
         s.steps,
         s.jac,
         s.lu,
         s.fevals,
         median(times),
-        peak_rss_kib()
+        median(cpu_times),
     );
     Ok(())
 }
@@ -182,7 +214,12 @@ fn run_child(solver: &str, points: usize, rtol: f64, reps: usize) -> Result<Chil
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
     let output = Command::new(exe)
         .arg("--large-child")
-        .args([solver, &points.to_string(), &format!("{rtol:e}"), &reps.to_string()])
+        .args([
+            solver,
+            &points.to_string(),
+            &format!("{rtol:e}"),
+            &reps.to_string(),
+        ])
         .arg(&out)
         .output()
         .map_err(|e| e.to_string())?;
@@ -208,6 +245,7 @@ fn run_child(solver: &str, points: usize, rtol: f64, reps: usize) -> Result<Chil
         lu: field("lu")? as usize,
         fevals: field("fevals")? as usize,
         seconds: field("seconds")?,
+        cpu_seconds: field("cpu_seconds")?,
         peak_rss_kib: field("peak_rss_kib")? as usize,
         y,
     })
@@ -229,7 +267,56 @@ fn errors(y: &[f64], reference: &[f64]) -> (f64, f64) {
     (max, rms)
 }
 
-/// The parent: the table, one row per (size, rtol, solver).
+fn solver_name(solver: &str) -> &'static str {
+    if solver == "ida" {
+        "IDA + KLU"
+    } else {
+        "Spindle"
+    }
+}
+
+fn print_row(points: usize, rtol: f64, solver: &str, r: &ChildRun, reference: Option<&[f64]>) {
+    let (max, rms) = match reference {
+        Some(y_ref) => {
+            let (max, rms) = errors(&r.y, y_ref);
+            (format!("{max:.2e}"), format!("{rms:.2e}"))
+        }
+        None => ("(reference)".into(), String::new()),
+    };
+    println!(
+        "| {} | {rtol:.0e} | {} | {max} | {rms} | {} | {} | {} | {} | {:.1} ms | {:.1} ms | {:.1} MiB |",
+        2 * points,
+        solver_name(solver),
+        r.steps,
+        r.jac,
+        r.lu,
+        r.fevals,
+        r.seconds * 1e3,
+        r.cpu_seconds * 1e3,
+        r.peak_rss_kib as f64 / 1024.0
+    );
+}
+
+/// Spindle's cheapest run (rtol on a quarter-decade grid from `rtol` down) whose max
+/// error is at most `target`.
+fn spindle_reaching(
+    points: usize,
+    rtol: f64,
+    target: f64,
+    reference: &[f64],
+    reps: usize,
+) -> Result<Option<(f64, ChildRun)>, String> {
+    for k in 0..=16 {
+        let r = rtol * 10f64.powf(-(k as f64) / 4.0);
+        let run = run_child("spindle", points, r, reps)?;
+        if errors(&run.y, reference).0 <= target {
+            return Ok(Some((r, run)));
+        }
+    }
+    Ok(None)
+}
+
+/// The parent: one table row per (size, rtol, solver), then Spindle at IDA's accuracy.
 pub fn run(reps: usize, with_ida: bool, rtols: &[f64], sizes: &[usize]) -> Result<(), String> {
     if with_ida && !cfg!(have_ida) {
         return Err(IDA_MISSING.into());
@@ -239,60 +326,63 @@ pub fn run(reps: usize, with_ida: bool, rtols: &[f64], sizes: &[usize]) -> Resul
         "process without a solve: peak RSS {:.1} MiB",
         base.peak_rss_kib as f64 / 1024.0
     );
-    println!("| unknowns | rtol = atol | solver | max err | rms err | steps | jac | lu | f evals | median time | peak RSS |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| unknowns | rtol = atol | solver | max err | rms err | steps | jac | lu | f evals | median wall | median CPU | peak RSS |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|");
     let mut solvers = vec!["spindle"];
     if with_ida {
         solvers.push("ida");
     }
+    let mut matched = Vec::new();
     for &points in sizes {
         let reference = run_child("spindle", points, REFERENCE_RTOL, 1)?;
-        let mut rows = vec![(REFERENCE_RTOL, "spindle", 1, reference)];
+        print_row(points, REFERENCE_RTOL, "spindle", &reference, None);
+        let y_ref = reference.y;
         if with_ida {
-            rows.push((
-                REFERENCE_RTOL,
-                "ida",
-                1,
-                run_child("ida", points, REFERENCE_RTOL, 1)?,
-            ));
+            let check = run_child("ida", points, REFERENCE_RTOL, 1)?;
+            print_row(points, REFERENCE_RTOL, "ida", &check, Some(&y_ref));
         }
-        let reference_y = rows[0].3.y.clone();
         for &rtol in rtols {
+            let mut spindle_run = None;
             for &solver in &solvers {
-                rows.push((rtol, solver, reps, run_child(solver, points, rtol, reps)?));
+                let r = run_child(solver, points, rtol, reps)?;
+                print_row(points, rtol, solver, &r, Some(&y_ref));
+                if solver == "spindle" {
+                    spindle_run = Some(r);
+                } else if let Some(own) = &spindle_run {
+                    let target = errors(&r.y, &y_ref).0;
+                    let reaching = if errors(&own.y, &y_ref).0 <= target {
+                        spindle_run.take().map(|s| (rtol, s))
+                    } else {
+                        spindle_reaching(points, rtol, target, &y_ref, reps)?
+                    };
+                    let reaching = reaching.map(|(r, s)| (r, errors(&s.y, &y_ref).0, s));
+                    matched.push((points, rtol, target, r, reaching));
+                }
             }
         }
-        for (rtol, solver, repeats, r) in &rows {
-            let (max, rms) = errors(&r.y, &reference_y);
-            let name = if *solver == "ida" {
-                "IDA + KLU"
-            } else {
-                "Spindle"
-            };
-            let timing = if *repeats > 1 {
-                format!("{:.1} ms", r.seconds * 1e3)
-            } else {
-                format!("{:.1} ms (1 run)", r.seconds * 1e3)
-            };
-            println!(
-                "| {} | {rtol:.0e} | {name} | {} | {} | {} | {} | {} | {} | {timing} | {:.1} MiB |",
+    }
+    if matched.is_empty() {
+        return Ok(());
+    }
+    println!();
+    println!("| unknowns | IDA rtol | IDA max err | IDA wall / CPU | Spindle rtol reaching it | Spindle max err | Spindle wall / CPU | CPU time ratio |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (points, rtol, target, ida, reaching) in matched {
+        let ida_times = format!("{:.1} / {:.1} ms", ida.seconds * 1e3, ida.cpu_seconds * 1e3);
+        match reaching {
+            Some((r, err, s)) => println!(
+                "| {} | {rtol:.0e} | {target:.2e} | {ida_times} | {r:.1e} | {:.2e} | {:.1} / {:.1} ms | {:.2} |",
                 2 * points,
-                if *solver == "spindle" && *rtol == REFERENCE_RTOL {
-                    "(reference)".to_string()
-                } else {
-                    format!("{max:.2e}")
-                },
-                if *solver == "spindle" && *rtol == REFERENCE_RTOL {
-                    "".to_string()
-                } else {
-                    format!("{rms:.2e}")
-                },
-                r.steps,
-                r.jac,
-                r.lu,
-                r.fevals,
-                r.peak_rss_kib as f64 / 1024.0
-            );
+                err,
+                s.seconds * 1e3,
+                s.cpu_seconds * 1e3,
+                s.cpu_seconds / ida.cpu_seconds
+            ),
+            None => println!(
+                "| {} | {rtol:.0e} | {target:.2e} | {ida_times} | not reached down to rtol {:.0e} | | | |",
+                2 * points,
+                rtol * 1e-4
+            ),
         }
     }
     Ok(())
