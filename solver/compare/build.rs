@@ -17,7 +17,7 @@ fn main() {
     if let Some(missing) = headers.iter().find(|h| !include.join(h).exists()) {
         println!(
             "cargo::warning=SUNDIALS not found ({} missing): `--large` runs without IDA; \
-             install libsundials-dev (see README.md)",
+             install libsundials-dev (see solver/compare/README.md)",
             include.join(missing).display()
         );
         return;
