@@ -9,3 +9,4 @@ pub mod lang;
 pub mod model;
 pub mod plot;
 pub mod study;
+pub mod xcheck;
