@@ -2,3 +2,4 @@
 //! Association's fmi-cross-check repository expects.
 
 pub mod acceptance;
+pub mod folder;
