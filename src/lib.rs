@@ -5,6 +5,7 @@
 pub mod analysis;
 pub mod cli;
 pub mod fmu;
+pub mod fmu_import;
 pub mod lang;
 pub mod model;
 pub mod plot;

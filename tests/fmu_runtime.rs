@@ -85,17 +85,17 @@ fn solver_failure_is_a_discard_with_the_last_successful_time() {
             && m.message.contains("failAt")),
         "{log:?}"
     );
-    let lib = s.library();
+    let cs = s.library().cs.as_ref().expect("Co-Simulation functions");
     let mut last = f64::NAN;
     let mut terminated = 0;
     // SAFETY: valid instance and out-pointers.
     unsafe {
         assert_eq!(
-            (lib.fmi2GetRealStatus)(s.component(), fmi2LastSuccessfulTime, &mut last),
+            (cs.fmi2GetRealStatus)(s.component(), fmi2LastSuccessfulTime, &mut last),
             fmi2Status::fmi2OK
         );
         assert_eq!(
-            (lib.fmi2GetBooleanStatus)(
+            (cs.fmi2GetBooleanStatus)(
                 s.component(),
                 spindle_fmi::types::fmi2Terminated,
                 &mut terminated
@@ -201,7 +201,7 @@ fn instantiate_refuses_bad_arguments_without_crashing() {
         .is_null());
         // NULL components are refused, not dereferenced.
         assert_eq!(
-            (lib.fmi2DoStep)(std::ptr::null_mut(), 0.0, 0.1, 1),
+            (lib.cs.as_ref().unwrap().fmi2DoStep)(std::ptr::null_mut(), 0.0, 0.1, 1),
             fmi2Status::fmi2Error
         );
         assert_eq!((lib.fmi2Reset)(std::ptr::null_mut()), fmi2Status::fmi2Error);

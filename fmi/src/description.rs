@@ -1,7 +1,7 @@
 //! `modelDescription.xml` of FMI 2.0: a data model, a writer (quick-xml) and a reader.
 //!
-//! Only what a Co-Simulation FMU needs is modelled: `CoSimulation`, `UnitDefinitions`,
-//! `LogCategories`, `DefaultExperiment`, `ModelVariables` (Real, Integer, Boolean,
+//! Modelled: `CoSimulation`, `ModelExchange` (read only: Spindle exports Co-Simulation),
+//! `UnitDefinitions`, `LogCategories`, `DefaultExperiment`, `ModelVariables` (Real, Integer, Boolean,
 //! String) and `ModelStructure` (`Outputs`, `Derivatives`, `InitialUnknowns`).
 //! [`ModelDescription::check`] applies the standard's consistency rules so that an
 //! exporter finds its own mistakes before an importer does.
@@ -170,6 +170,35 @@ impl CoSimulation {
     }
 }
 
+/// The `ModelExchange` element: model identifier and capability flags.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelExchange {
+    pub model_identifier: String,
+    pub needs_execution_tool: bool,
+    pub completed_integrator_step_not_needed: bool,
+    pub can_be_instantiated_only_once_per_process: bool,
+    pub can_not_use_memory_management_functions: bool,
+    pub can_get_and_set_fmu_state: bool,
+    pub can_serialize_fmu_state: bool,
+    pub provides_directional_derivative: bool,
+}
+
+impl ModelExchange {
+    /// All flags false (the standard's defaults).
+    pub fn new(model_identifier: &str) -> Self {
+        Self {
+            model_identifier: model_identifier.into(),
+            needs_execution_tool: false,
+            completed_integrator_step_not_needed: false,
+            can_be_instantiated_only_once_per_process: false,
+            can_not_use_memory_management_functions: false,
+            can_get_and_set_fmu_state: false,
+            can_serialize_fmu_state: false,
+            provides_directional_derivative: false,
+        }
+    }
+}
+
 /// Exponents of the SI base units in the order of the FMI `BaseUnit` attributes.
 pub const BASE_UNIT_NAMES: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
 
@@ -225,6 +254,8 @@ pub struct ModelDescription {
     pub variable_naming_convention: String,
     pub number_of_event_indicators: usize,
     pub co_simulation: Option<CoSimulation>,
+    /// Read from foreign FMUs; Spindle's own export writes Co-Simulation only.
+    pub model_exchange: Option<ModelExchange>,
     pub unit_definitions: Vec<UnitDefinition>,
     /// (name, description)
     pub log_categories: Vec<(String, String)>,
@@ -311,6 +342,7 @@ impl ModelDescription {
             variable_naming_convention: "structured".into(),
             number_of_event_indicators: 0,
             co_simulation: None,
+            model_exchange: None,
             unit_definitions: Vec::new(),
             log_categories: Vec::new(),
             default_experiment: None,
@@ -319,6 +351,50 @@ impl ModelDescription {
             derivatives: Vec::new(),
             initial_unknowns: Vec::new(),
         }
+    }
+
+    /// Checks what an importer follows blindly: every `ModelStructure` index and every
+    /// `derivative` attribute names an existing variable (1-based). The first problem found, as a sentence.
+    pub fn check_references(&self) -> Result<(), String> {
+        let n = self.variables.len();
+        let lists = [
+            ("Outputs", &self.outputs),
+            ("Derivatives", &self.derivatives),
+            ("InitialUnknowns", &self.initial_unknowns),
+        ];
+        for (list, unknowns) in lists {
+            for u in unknowns {
+                if u.index == 0 || u.index > n {
+                    return Err(format!(
+                        "ModelStructure/{list}: Unknown index {} refers to no variable (there are {n})",
+                        u.index
+                    ));
+                }
+                for d in u.dependencies.iter().flatten() {
+                    if *d == 0 || *d > n {
+                        return Err(format!(
+                            "ModelStructure/{list}: dependency {d} of Unknown {} refers to no variable (there are {n})",
+                            u.index
+                        ));
+                    }
+                }
+            }
+        }
+        for v in &self.variables {
+            if let VariableType::Real {
+                derivative: Some(d),
+                ..
+            } = v.ty
+            {
+                if d == 0 || d > n {
+                    return Err(format!(
+                        "variable {}: derivative=\"{d}\" refers to no variable (there are {n})",
+                        v.name
+                    ));
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The 1-based index of a variable by name.
@@ -832,6 +908,24 @@ impl ModelDescription {
                             .transpose()?
                             .unwrap_or(0),
                         can_run_asynchronuously: flag("canRunAsynchronuously")?,
+                        can_be_instantiated_only_once_per_process: flag(
+                            "canBeInstantiatedOnlyOncePerProcess",
+                        )?,
+                        can_not_use_memory_management_functions: flag(
+                            "canNotUseMemoryManagementFunctions",
+                        )?,
+                        can_get_and_set_fmu_state: flag("canGetAndSetFMUstate")?,
+                        can_serialize_fmu_state: flag("canSerializeFMUstate")?,
+                        provides_directional_derivative: flag("providesDirectionalDerivative")?,
+                    });
+                }
+                ("fmiModelDescription", "ModelExchange") => {
+                    md.model_exchange = Some(ModelExchange {
+                        model_identifier: req("modelIdentifier")?,
+                        needs_execution_tool: flag("needsExecutionTool")?,
+                        completed_integrator_step_not_needed: flag(
+                            "completedIntegratorStepNotNeeded",
+                        )?,
                         can_be_instantiated_only_once_per_process: flag(
                             "canBeInstantiatedOnlyOncePerProcess",
                         )?,

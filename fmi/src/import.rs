@@ -1,17 +1,214 @@
-//! Importing an FMI 2.0 Co-Simulation FMU: unpack it, read its description and load its
-//! binary with libloading. [`Fmu2Library`] holds every one of the 34 entry points;
-//! [`Slave`] is a small safe driver over them (instantiate, set/get, step, state),
-//! enough for tests and for using an FMU as a block.
+//! Importing an FMI 2.0 FMU (Co-Simulation and Model Exchange): unpack it safely into a
+//! private temporary directory, read and check its description, load its binary with
+//! libloading and drive instances of it.
+//!
+//! - [`Fmu::load`] is the one way in for a user's file: every failure is an
+//!   [`FmuError`] naming the file (and the archive entry, the missing symbol, the
+//!   unsupported version…), never a panic.
+//! - [`Fmu2Library`] holds the 25 common entry points, the 9 Co-Simulation ones when the
+//!   FMU declares `CoSimulation` and the 10 Model Exchange ones when it declares
+//!   `ModelExchange`.
+//! - [`Slave`] is one instance: every call checks the status, and anything worse than
+//!   `fmi2Warning` is a [`CallError`] with the function, the status, the simulation time
+//!   and the messages the FMU logged.
 
+use std::collections::{HashMap, VecDeque};
 use std::ffi::{CStr, CString};
+use std::fmt;
 use std::os::raw::{c_char, c_void};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+use crate::archive::{ArchiveError, Limits};
 use crate::description::ModelDescription;
+use crate::tempdir::TempDir;
 use crate::types::*;
 
-/// The 34 entry points of an FMI 2.0 CS binary, resolved.
+/// Which FMI interface an instance is created for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Interface {
+    CoSimulation,
+    ModelExchange,
+}
+
+impl Interface {
+    pub fn name(self) -> &'static str {
+        match self {
+            Interface::CoSimulation => "Co-Simulation",
+            Interface::ModelExchange => "Model Exchange",
+        }
+    }
+    fn fmi2_type(self) -> fmi2Type {
+        match self {
+            Interface::CoSimulation => fmi2CoSimulation,
+            Interface::ModelExchange => fmi2ModelExchange,
+        }
+    }
+}
+
+/// A failed call into an instance: `function` returned `status` (worse than
+/// `fmi2Warning`) at simulation time `time`, after logging `messages`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CallError {
+    pub instance: String,
+    pub function: &'static str,
+    pub status: fmi2Status,
+    pub time: Option<f64>,
+    pub messages: Vec<LogMessage>,
+}
+
+impl fmt::Display for CallError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} returned {}", self.function, self.status.name())?;
+        if let Some(t) = self.time {
+            write!(f, " at t = {t} s")?;
+        }
+        write!(f, " (instance {:?})", self.instance)?;
+        if self.messages.is_empty() {
+            f.write_str("; the FMU logged no message")
+        } else {
+            for m in &self.messages {
+                write!(f, "\n  {m}")?;
+            }
+            Ok(())
+        }
+    }
+}
+
+impl std::error::Error for CallError {}
+
+impl From<CallError> for String {
+    fn from(e: CallError) -> String {
+        e.to_string()
+    }
+}
+
+/// What went wrong with an FMU file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FmuErrorKind {
+    /// The archive was refused (path, symlink, size, truncation) or could not be unpacked.
+    Archive(ArchiveError),
+    /// `modelDescription.xml` is missing or cannot be read.
+    NoDescription(String),
+    /// `modelDescription.xml` does not parse, or refers to variables that do not exist.
+    Description(String),
+    /// `fmiVersion` is not 2.0.
+    UnsupportedVersion(String),
+    /// The FMU does not offer the interface asked for.
+    NoInterface(Interface),
+    /// No binary for this platform at this path inside the FMU.
+    MissingBinary(String),
+    /// The binary exists but the dynamic loader refused it.
+    LoadBinary { binary: String, reason: String },
+    /// The binary lacks an entry point its declared interfaces require.
+    MissingSymbol {
+        binary: String,
+        symbol: &'static str,
+    },
+    /// A second instance of an FMU that declares `canBeInstantiatedOnlyOncePerProcess`.
+    OnlyOncePerProcess,
+    /// `fmi2Instantiate` returned NULL.
+    Instantiate {
+        instance: String,
+        messages: Vec<LogMessage>,
+    },
+    /// An argument the caller passed cannot be given to C (a NUL in a name…).
+    Argument(String),
+}
+
+/// An error about one FMU file; its message starts with the file's path.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FmuError {
+    pub fmu: PathBuf,
+    pub kind: FmuErrorKind,
+}
+
+impl fmt::Display for FmuError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: ", self.fmu.display())?;
+        match &self.kind {
+            FmuErrorKind::Archive(e) => write!(f, "unsafe or damaged FMU archive: {e}"),
+            FmuErrorKind::NoDescription(e) => write!(f, "cannot read modelDescription.xml: {e}"),
+            FmuErrorKind::Description(e) => write!(f, "modelDescription.xml: {e}"),
+            FmuErrorKind::UnsupportedVersion(v) => write!(
+                f,
+                "fmiVersion {v:?} is not supported (this importer reads FMI 2.0)"
+            ),
+            FmuErrorKind::NoInterface(i) => {
+                write!(f, "the FMU has no {} interface", i.name())
+            }
+            FmuErrorKind::MissingBinary(p) => write!(
+                f,
+                "no binary for this platform: the FMU has no {p} (it may have been built for another operating system)"
+            ),
+            FmuErrorKind::LoadBinary { binary, reason } => {
+                write!(f, "cannot load {binary}: {reason}")
+            }
+            FmuErrorKind::MissingSymbol { binary, symbol } => write!(
+                f,
+                "{binary} does not export {symbol}, which its declared interface requires"
+            ),
+            FmuErrorKind::OnlyOncePerProcess => f.write_str(
+                "the FMU declares canBeInstantiatedOnlyOncePerProcess and an instance of it already exists",
+            ),
+            FmuErrorKind::Instantiate { instance, messages } => {
+                write!(f, "fmi2Instantiate of {instance:?} returned NULL")?;
+                for m in messages {
+                    write!(f, "\n  {m}")?;
+                }
+                Ok(())
+            }
+            FmuErrorKind::Argument(e) => f.write_str(e),
+        }
+    }
+}
+
+impl std::error::Error for FmuError {}
+
+impl From<FmuError> for String {
+    fn from(e: FmuError) -> String {
+        e.to_string()
+    }
+}
+
+fn fmu_error(fmu: &Path, kind: FmuErrorKind) -> FmuError {
+    FmuError {
+        fmu: fmu.to_path_buf(),
+        kind,
+    }
+}
+
+/// The 9 entry points only Co-Simulation has.
+#[allow(non_snake_case)]
+pub struct CsFunctions {
+    pub fmi2SetRealInputDerivatives: Fmi2SetRealInputDerivativesFn,
+    pub fmi2GetRealOutputDerivatives: Fmi2GetRealOutputDerivativesFn,
+    pub fmi2DoStep: Fmi2DoStepFn,
+    pub fmi2CancelStep: Fmi2CancelStepFn,
+    pub fmi2GetStatus: Fmi2GetStatusFn,
+    pub fmi2GetRealStatus: Fmi2GetRealStatusFn,
+    pub fmi2GetIntegerStatus: Fmi2GetIntegerStatusFn,
+    pub fmi2GetBooleanStatus: Fmi2GetBooleanStatusFn,
+    pub fmi2GetStringStatus: Fmi2GetStringStatusFn,
+}
+
+/// The 10 entry points only Model Exchange has.
+#[allow(non_snake_case)]
+pub struct MeFunctions {
+    pub fmi2EnterEventMode: Fmi2EnterEventModeFn,
+    pub fmi2NewDiscreteStates: Fmi2NewDiscreteStatesFn,
+    pub fmi2EnterContinuousTimeMode: Fmi2EnterContinuousTimeModeFn,
+    pub fmi2CompletedIntegratorStep: Fmi2CompletedIntegratorStepFn,
+    pub fmi2SetTime: Fmi2SetTimeFn,
+    pub fmi2SetContinuousStates: Fmi2SetContinuousStatesFn,
+    pub fmi2GetDerivatives: Fmi2GetRealVectorFn,
+    pub fmi2GetEventIndicators: Fmi2GetRealVectorFn,
+    pub fmi2GetContinuousStates: Fmi2GetRealVectorFn,
+    pub fmi2GetNominalsOfContinuousStates: Fmi2GetRealVectorFn,
+}
+
+/// The entry points of an FMI 2.0 binary, resolved: the 25 common ones, and those of
+/// each interface it was opened for.
 #[allow(non_snake_case)]
 pub struct Fmu2Library {
     pub fmi2GetTypesPlatform: Fmi2GetTypesPlatformFn,
@@ -39,20 +236,14 @@ pub struct Fmu2Library {
     pub fmi2SerializeFMUstate: Fmi2SerializeFMUstateFn,
     pub fmi2DeSerializeFMUstate: Fmi2DeSerializeFMUstateFn,
     pub fmi2GetDirectionalDerivative: Fmi2GetDirectionalDerivativeFn,
-    pub fmi2SetRealInputDerivatives: Fmi2SetRealInputDerivativesFn,
-    pub fmi2GetRealOutputDerivatives: Fmi2GetRealOutputDerivativesFn,
-    pub fmi2DoStep: Fmi2DoStepFn,
-    pub fmi2CancelStep: Fmi2CancelStepFn,
-    pub fmi2GetStatus: Fmi2GetStatusFn,
-    pub fmi2GetRealStatus: Fmi2GetRealStatusFn,
-    pub fmi2GetIntegerStatus: Fmi2GetIntegerStatusFn,
-    pub fmi2GetBooleanStatus: Fmi2GetBooleanStatusFn,
-    pub fmi2GetStringStatus: Fmi2GetStringStatusFn,
+    pub cs: Option<CsFunctions>,
+    pub me: Option<MeFunctions>,
     // Last, so that the pointers above are never used after the library is unloaded.
     _lib: libloading::Library,
 }
 
-/// The names of the 34 functions that `path` does not export (empty: all present).
+/// The names of the 34 Co-Simulation functions that `path` does not export (empty: all
+/// present).
 pub fn missing_symbols(path: &Path) -> Result<Vec<&'static str>, String> {
     // SAFETY: loading a shared library runs its initialisers; the caller names a binary
     // it trusts (an FMU it is about to use anyway).
@@ -68,38 +259,83 @@ pub fn missing_symbols(path: &Path) -> Result<Vec<&'static str>, String> {
         .collect())
 }
 
-macro_rules! load {
-    ($lib:ident; $($name:ident),* $(,)?) => {{
-        Fmu2Library {
+/// Why a binary could not be opened: the loader refused it, or a symbol is missing.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LibraryError {
+    Load(String),
+    MissingSymbol(&'static str),
+}
+
+impl fmt::Display for LibraryError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            LibraryError::Load(e) => f.write_str(e),
+            LibraryError::MissingSymbol(s) => write!(f, "missing {s}"),
+        }
+    }
+}
+
+impl From<LibraryError> for String {
+    fn from(e: LibraryError) -> String {
+        e.to_string()
+    }
+}
+
+macro_rules! resolve {
+    ($lib:ident; $ty:ident { $($name:ident),* $(,)? } $(, $rest:ident: $val:expr)*) => {{
+        $ty {
             // SAFETY: each symbol is the FMI 2.0 function of that name, whose C
             // signature the field's type spells out.
             $($name: unsafe {
                 *$lib
                     .get(concat!(stringify!($name), "\0").as_bytes())
-                    .map_err(|e| format!("missing {}: {e}", stringify!($name)))?
+                    .map_err(|_| LibraryError::MissingSymbol(stringify!($name)))?
             },)*
-            _lib: $lib,
+            $($rest: $val,)*
         }
     }};
 }
 
 impl Fmu2Library {
-    /// Loads a binary and resolves all 34 functions.
-    pub fn open(path: &Path) -> Result<Self, String> {
+    /// Loads a Co-Simulation binary and resolves all 34 functions.
+    pub fn open(path: &Path) -> Result<Self, LibraryError> {
+        Self::open_for(path, true, false)
+    }
+
+    /// Loads a binary and resolves the common functions plus those of Co-Simulation
+    /// (`cs`) and Model Exchange (`me`).
+    pub fn open_for(path: &Path, cs: bool, me: bool) -> Result<Self, LibraryError> {
         // SAFETY: see `missing_symbols`.
         let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-        Ok(load!(lib;
+            .map_err(|e| LibraryError::Load(e.to_string()))?;
+        let cs = if cs {
+            Some(resolve!(lib; CsFunctions {
+                fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives, fmi2DoStep,
+                fmi2CancelStep, fmi2GetStatus, fmi2GetRealStatus, fmi2GetIntegerStatus,
+                fmi2GetBooleanStatus, fmi2GetStringStatus,
+            }))
+        } else {
+            None
+        };
+        let me = if me {
+            Some(resolve!(lib; MeFunctions {
+                fmi2EnterEventMode, fmi2NewDiscreteStates, fmi2EnterContinuousTimeMode,
+                fmi2CompletedIntegratorStep, fmi2SetTime, fmi2SetContinuousStates,
+                fmi2GetDerivatives, fmi2GetEventIndicators, fmi2GetContinuousStates,
+                fmi2GetNominalsOfContinuousStates,
+            }))
+        } else {
+            None
+        };
+        Ok(resolve!(lib; Fmu2Library {
             fmi2GetTypesPlatform, fmi2GetVersion, fmi2SetDebugLogging, fmi2Instantiate,
             fmi2FreeInstance, fmi2SetupExperiment, fmi2EnterInitializationMode,
             fmi2ExitInitializationMode, fmi2Terminate, fmi2Reset, fmi2GetReal, fmi2GetInteger,
             fmi2GetBoolean, fmi2GetString, fmi2SetReal, fmi2SetInteger, fmi2SetBoolean,
             fmi2SetString, fmi2GetFMUstate, fmi2SetFMUstate, fmi2FreeFMUstate,
             fmi2SerializedFMUstateSize, fmi2SerializeFMUstate, fmi2DeSerializeFMUstate,
-            fmi2GetDirectionalDerivative, fmi2SetRealInputDerivatives,
-            fmi2GetRealOutputDerivatives, fmi2DoStep, fmi2CancelStep, fmi2GetStatus,
-            fmi2GetRealStatus, fmi2GetIntegerStatus, fmi2GetBooleanStatus, fmi2GetStringStatus,
-        ))
+            fmi2GetDirectionalDerivative,
+        }, cs: cs, me: me, _lib: lib))
     }
 
     /// `fmi2GetVersion()`.
@@ -127,13 +363,76 @@ pub struct LogMessage {
     pub message: String,
 }
 
-type LogSink = Arc<Mutex<Vec<LogMessage>>>;
+impl fmt::Display for LogMessage {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "[{}] {} {}: {}",
+            self.instance,
+            self.status.name(),
+            self.category,
+            self.message
+        )
+    }
+}
+
+/// Where an instance's log messages go: kept (the most recent [`LOG_KEPT`]) for error
+/// reports, and echoed to standard error when asked.
+struct LogSink {
+    kept: Mutex<VecDeque<LogMessage>>,
+    echo: std::sync::atomic::AtomicBool,
+}
+
+/// How many messages an instance keeps for its next error report; a chatty FMU cannot
+/// grow memory without bound.
+pub const LOG_KEPT: usize = 200;
+
+impl LogSink {
+    fn push(&self, m: LogMessage) {
+        if self.echo.load(std::sync::atomic::Ordering::Relaxed) {
+            eprintln!("{m}");
+        }
+        if let Ok(mut v) = self.kept.lock() {
+            if v.len() == LOG_KEPT {
+                v.pop_front();
+            }
+            v.push_back(m);
+        }
+    }
+}
+
+/// The message of a printf-style logger call whose only conversion is one `%s`: that
+/// argument substituted (and `%%` unescaped); anything else is shown as the format
+/// itself, which is always safe to read.
+fn expand_message(format: &str, arg1: impl FnOnce() -> String) -> String {
+    let mut conversions = Vec::new();
+    let bytes = format.as_bytes();
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            if bytes.get(i + 1) == Some(&b'%') {
+                i += 2;
+                continue;
+            }
+            conversions.push(i);
+        }
+        i += 1;
+    }
+    match conversions.as_slice() {
+        [p] if bytes.get(p + 1) == Some(&b's') => {
+            let s = arg1();
+            format!("{}{}{}", &format[..*p], s, &format[p + 2..]).replace("%%", "%")
+        }
+        [] => format.replace("%%", "%"),
+        _ => format.to_string(),
+    }
+}
 
 /// The logger handed to the FMU. Defining a C-variadic function needs a nightly
 /// compiler, so this is a fixed-arity function receiving the format and its first
-/// argument: on the x86-64 and AArch64 Linux ABIs variadic arguments travel exactly like
-/// fixed ones, and the Spindle runtime always logs as `("%s", message)`. Other FMUs'
-/// format strings are shown unexpanded (with their first argument when it is `%s`).
+/// argument: on the x86-64 and AArch64 Linux ABIs the first pointer-sized variadic
+/// argument travels exactly like a fixed one. It is read only when the format's one
+/// conversion is `%s` ([`expand_message`]). No panic leaves this function.
 unsafe extern "C" fn logger_shim(
     env: fmi2ComponentEnvironment,
     instance: fmi2String,
@@ -145,56 +444,202 @@ unsafe extern "C" fn logger_shim(
     if env.is_null() {
         return;
     }
-    let fmt = cstr(format);
-    let message = if fmt == "%s" { cstr(arg1) } else { fmt };
-    // SAFETY: `env` is the `Arc<Mutex<…>>` pointer installed by `Slave::instantiate`,
-    // alive for as long as the instance.
-    let sink = unsafe { &*(env as *const Mutex<Vec<LogMessage>>) };
-    if let Ok(mut v) = sink.lock() {
-        v.push(LogMessage {
+    let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        let fmt = cstr(format);
+        let message = expand_message(&fmt, || cstr(arg1));
+        // SAFETY: `env` is the `Arc<LogSink>` pointer installed by `instantiate`, alive
+        // for as long as the instance.
+        let sink = unsafe { &*(env as *const LogSink) };
+        sink.push(LogMessage {
             instance: cstr(instance),
             status,
             category: cstr(category),
             message,
         });
-    }
+    }));
 }
 
-/// An unpacked FMU: its directory, description and loaded binary.
+unsafe extern "C" fn libc_calloc(n: usize, size: usize) -> *mut c_void {
+    extern "C" {
+        fn calloc(n: usize, size: usize) -> *mut c_void;
+    }
+    // SAFETY: plain C allocation.
+    unsafe { calloc(n, size) }
+}
+
+unsafe extern "C" fn libc_free(p: *mut c_void) {
+    extern "C" {
+        fn free(p: *mut c_void);
+    }
+    // SAFETY: `p` came from `libc_calloc` (or is null).
+    unsafe { free(p) }
+}
+
+/// An unpacked FMU: its directory, description and loaded binaries.
 pub struct Fmu {
+    /// The FMU file it came from (its path names it in every error).
+    pub source: PathBuf,
     pub dir: PathBuf,
     pub description: ModelDescription,
+    /// The binary of the Co-Simulation interface if the FMU has one, else of Model
+    /// Exchange.
     pub library: Arc<Fmu2Library>,
+    /// The Model Exchange binary when its model identifier differs from the
+    /// Co-Simulation one (usually both are the same file, and this is `None`).
+    me_library: Option<Arc<Fmu2Library>>,
+    /// The private directory holding `dir`, when [`Fmu::load`] made it; instances keep
+    /// it alive so their resources stay readable.
+    temp: Option<Arc<TempDir>>,
+}
+
+/// Live instances per FMU (model identifier and GUID), for
+/// `canBeInstantiatedOnlyOncePerProcess`.
+static LIVE_INSTANCES: Mutex<Option<HashMap<String, usize>>> = Mutex::new(None);
+
+fn live_instances<R>(f: impl FnOnce(&mut HashMap<String, usize>) -> R) -> R {
+    let mut guard = LIVE_INSTANCES
+        .lock()
+        .unwrap_or_else(|poisoned| poisoned.into_inner());
+    f(guard.get_or_insert_with(HashMap::new))
+}
+
+/// Reads and checks `modelDescription.xml` of an FMU file without unpacking the rest
+/// or loading its binary (what `spindle fmu info` shows).
+pub fn read_description(fmu: &Path) -> Result<ModelDescription, FmuError> {
+    let bytes = crate::archive::read_entry(fmu, "modelDescription.xml").map_err(|e| {
+        let kind = if fmu.is_file() {
+            FmuErrorKind::NoDescription(e.to_string())
+        } else {
+            FmuErrorKind::Archive(ArchiveError {
+                entry: None,
+                reason: format!("cannot open: {e}"),
+            })
+        };
+        fmu_error(fmu, kind)
+    })?;
+    parse_description(fmu, &bytes)
+}
+
+fn parse_description(fmu: &Path, bytes: &[u8]) -> Result<ModelDescription, FmuError> {
+    let text = std::str::from_utf8(bytes)
+        .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(format!("not UTF-8: {e}"))))?;
+    let md = ModelDescription::from_xml(text)
+        .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(e.to_string())))?;
+    if md.fmi_version != "2.0" && !md.fmi_version.starts_with("2.0.") {
+        return Err(fmu_error(
+            fmu,
+            FmuErrorKind::UnsupportedVersion(md.fmi_version.clone()),
+        ));
+    }
+    if md.co_simulation.is_none() && md.model_exchange.is_none() {
+        return Err(fmu_error(
+            fmu,
+            FmuErrorKind::Description(
+                "declares neither CoSimulation nor ModelExchange".to_string(),
+            ),
+        ));
+    }
+    md.check_references()
+        .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(e)))?;
+    Ok(md)
 }
 
 impl Fmu {
-    /// Unpacks `fmu` into `dir` and loads `binaries/linux64/<modelIdentifier>.so`.
-    pub fn open(fmu: &Path, dir: &Path) -> Result<Self, String> {
-        crate::archive::unpack(fmu, dir).map_err(|e| format!("{}: {e}", fmu.display()))?;
-        Self::open_dir(dir)
+    /// Unpacks `fmu` into a private temporary directory (removed when the FMU and all
+    /// its instances are dropped), checks its description and loads its binaries.
+    pub fn load(fmu: &Path) -> Result<Self, FmuError> {
+        let temp = TempDir::new("spindle-fmu").map_err(|e| {
+            fmu_error(
+                fmu,
+                FmuErrorKind::Archive(ArchiveError {
+                    entry: None,
+                    reason: format!("cannot create a temporary directory: {e}"),
+                }),
+            )
+        })?;
+        crate::archive::extract(fmu, temp.path(), &Limits::default())
+            .map_err(|e| fmu_error(fmu, FmuErrorKind::Archive(e)))?;
+        let dir = temp.path().to_path_buf();
+        let mut f = Self::open_unpacked(fmu, &dir)?;
+        f.temp = Some(Arc::new(temp));
+        Ok(f)
+    }
+
+    /// Unpacks `fmu` into `dir` (with the same checks as [`Fmu::load`]) and loads it;
+    /// `dir` is left in place.
+    pub fn open(fmu: &Path, dir: &Path) -> Result<Self, FmuError> {
+        crate::archive::extract(fmu, dir, &Limits::default())
+            .map_err(|e| fmu_error(fmu, FmuErrorKind::Archive(e)))?;
+        Self::open_unpacked(fmu, dir)
     }
 
     /// Loads an already unpacked FMU.
-    pub fn open_dir(dir: &Path) -> Result<Self, String> {
-        let xml = std::fs::read_to_string(dir.join("modelDescription.xml"))
-            .map_err(|e| format!("{}: {e}", dir.display()))?;
-        let description = ModelDescription::from_xml(&xml).map_err(|e| e.to_string())?;
-        let id = description
+    pub fn open_dir(dir: &Path) -> Result<Self, FmuError> {
+        Self::open_unpacked(dir, dir)
+    }
+
+    fn open_unpacked(fmu: &Path, dir: &Path) -> Result<Self, FmuError> {
+        let bytes = std::fs::read(dir.join("modelDescription.xml"))
+            .map_err(|e| fmu_error(fmu, FmuErrorKind::NoDescription(e.to_string())))?;
+        let description = parse_description(fmu, &bytes)?;
+        let cs_id = description
             .co_simulation
             .as_ref()
-            .ok_or("the FMU has no CoSimulation interface")?
-            .model_identifier
-            .clone();
-        let so = dir
-            .join("binaries")
-            .join(crate::PLATFORM)
-            .join(format!("{id}.so"));
-        let library = Arc::new(Fmu2Library::open(&so)?);
+            .map(|c| c.model_identifier.clone());
+        let me_id = description
+            .model_exchange
+            .as_ref()
+            .map(|m| m.model_identifier.clone());
+        let shared = cs_id.is_some() && cs_id == me_id;
+        let open = |id: &str, cs: bool, me: bool| -> Result<Arc<Fmu2Library>, FmuError> {
+            let rel = format!("binaries/{}/{id}.{}", crate::PLATFORM, crate::LIB_EXTENSION);
+            let so = dir.join(&rel);
+            if !so.is_file() {
+                return Err(fmu_error(fmu, FmuErrorKind::MissingBinary(rel)));
+            }
+            Fmu2Library::open_for(&so, cs, me)
+                .map(Arc::new)
+                .map_err(|e| {
+                    let kind = match e {
+                        LibraryError::Load(reason) => FmuErrorKind::LoadBinary {
+                            binary: rel.clone(),
+                            reason,
+                        },
+                        LibraryError::MissingSymbol(symbol) => FmuErrorKind::MissingSymbol {
+                            binary: rel.clone(),
+                            symbol,
+                        },
+                    };
+                    fmu_error(fmu, kind)
+                })
+        };
+        let (library, me_library) = match (&cs_id, &me_id) {
+            (Some(cs), _) if shared => (open(cs, true, true)?, None),
+            (Some(cs), Some(me)) => (open(cs, true, false)?, Some(open(me, false, true)?)),
+            (Some(cs), None) => (open(cs, true, false)?, None),
+            (None, Some(me)) => (open(me, false, true)?, None),
+            (None, None) => unreachable!("parse_description requires an interface"),
+        };
         Ok(Self {
+            source: fmu.to_path_buf(),
             dir: dir.to_path_buf(),
             description,
             library,
+            me_library,
+            temp: None,
         })
+    }
+
+    /// The interfaces the FMU offers.
+    pub fn interfaces(&self) -> Vec<Interface> {
+        let mut v = Vec::new();
+        if self.description.co_simulation.is_some() {
+            v.push(Interface::CoSimulation);
+        }
+        if self.description.model_exchange.is_some() {
+            v.push(Interface::ModelExchange);
+        }
+        v
     }
 
     /// The value reference of a variable by name.
@@ -207,9 +652,93 @@ impl Fmu {
         crate::uri::path_to_file_uri(&self.dir.join("resources"))
     }
 
+    fn only_once(&self, interface: Interface) -> bool {
+        match interface {
+            Interface::CoSimulation => self
+                .description
+                .co_simulation
+                .as_ref()
+                .is_some_and(|c| c.can_be_instantiated_only_once_per_process),
+            Interface::ModelExchange => self
+                .description
+                .model_exchange
+                .as_ref()
+                .is_some_and(|m| m.can_be_instantiated_only_once_per_process),
+        }
+    }
+
     /// Creates a Co-Simulation instance.
-    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Slave, String> {
-        let log: LogSink = Arc::new(Mutex::new(Vec::new()));
+    pub fn instantiate(&self, name: &str, logging_on: bool) -> Result<Slave, FmuError> {
+        self.instantiate_as(name, Interface::CoSimulation, logging_on)
+    }
+
+    /// Creates an instance for `interface`. Its log messages are kept for error reports
+    /// and, after [`Slave::echo_log`], also printed to standard error.
+    pub fn instantiate_as(
+        &self,
+        name: &str,
+        interface: Interface,
+        logging_on: bool,
+    ) -> Result<Slave, FmuError> {
+        let err = |kind| fmu_error(&self.source, kind);
+        if !self.interfaces().contains(&interface) {
+            return Err(err(FmuErrorKind::NoInterface(interface)));
+        }
+        let lib = match interface {
+            Interface::ModelExchange => self.me_library.as_ref().unwrap_or(&self.library),
+            Interface::CoSimulation => &self.library,
+        }
+        .clone();
+        let key = format!(
+            "{}\u{0}{}",
+            self.description.model_name, self.description.guid
+        );
+        let counted = self.only_once(interface);
+        if counted {
+            let refused = live_instances(|live| {
+                let n = live.entry(key.clone()).or_insert(0);
+                if *n > 0 {
+                    true
+                } else {
+                    *n += 1;
+                    false
+                }
+            });
+            if refused {
+                return Err(err(FmuErrorKind::OnlyOncePerProcess));
+            }
+        }
+        let release = |counted: bool| {
+            if counted {
+                live_instances(|live| {
+                    if let Some(n) = live.get_mut(&key) {
+                        *n = n.saturating_sub(1);
+                    }
+                });
+            }
+        };
+        let c_args = (|| {
+            Ok::<_, FmuError>((
+                CString::new(name).map_err(|_| {
+                    err(FmuErrorKind::Argument("instance name contains NUL".into()))
+                })?,
+                CString::new(self.description.guid.clone())
+                    .map_err(|_| err(FmuErrorKind::Argument("GUID contains NUL".into())))?,
+                CString::new(self.resource_uri())
+                    .map_err(|_| err(FmuErrorKind::Argument("path contains NUL".into())))?,
+            ))
+        })();
+        let (cname, guid, uri) = match c_args {
+            Ok(a) => a,
+            Err(e) => {
+                release(counted);
+                return Err(e);
+            }
+        };
+        let log = Arc::new(LogSink {
+            kept: Mutex::new(VecDeque::new()),
+            echo: std::sync::atomic::AtomicBool::new(false),
+        });
         let env = Arc::as_ptr(&log) as *mut c_void;
         // SAFETY: the shim's fixed arguments match the logger's fixed ones; see above.
         let logger = unsafe {
@@ -232,22 +761,19 @@ impl Fmu {
                 ),
             >(logger_shim)
         };
-        let logger: fmi2CallbackLogger = Some(logger);
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger,
+            logger: Some(logger),
             allocateMemory: Some(libc_calloc),
             freeMemory: Some(libc_free),
             stepFinished: None,
             componentEnvironment: env,
         });
-        let cname = CString::new(name).map_err(|_| "instance name contains NUL")?;
-        let guid = CString::new(self.description.guid.clone()).map_err(|_| "GUID contains NUL")?;
-        let uri = CString::new(self.resource_uri()).map_err(|_| "path contains NUL")?;
-        // SAFETY: every pointer is valid for the call; the callbacks outlive the instance.
+        // SAFETY: every pointer is valid for the call; the callbacks and the log sink
+        // outlive the instance (both are owned by the returned `Slave`).
         let c = unsafe {
-            (self.library.fmi2Instantiate)(
+            (lib.fmi2Instantiate)(
                 cname.as_ptr(),
-                fmi2CoSimulation,
+                interface.fmi2_type(),
                 guid.as_ptr(),
                 uri.as_ptr(),
                 &*callbacks,
@@ -256,51 +782,66 @@ impl Fmu {
             )
         };
         if c.is_null() {
-            let msgs = log.lock().map(|v| v.clone()).unwrap_or_default();
-            return Err(format!(
-                "fmi2Instantiate returned NULL: {}",
-                msgs.iter()
-                    .map(|m| m.message.as_str())
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            ));
+            release(counted);
+            let messages = log
+                .kept
+                .lock()
+                .map(|v| v.iter().cloned().collect())
+                .unwrap_or_default();
+            return Err(err(FmuErrorKind::Instantiate {
+                instance: name.to_string(),
+                messages,
+            }));
         }
         Ok(Slave {
-            lib: self.library.clone(),
+            lib,
             c,
+            interface,
+            name: name.to_string(),
+            time: std::cell::Cell::new(None),
+            once_key: counted.then_some(key),
             _callbacks: callbacks,
             log,
+            _temp: self.temp.clone(),
         })
     }
 }
 
-unsafe extern "C" fn libc_calloc(n: usize, size: usize) -> *mut c_void {
-    extern "C" {
-        fn calloc(n: usize, size: usize) -> *mut c_void;
-    }
-    // SAFETY: plain C allocation.
-    unsafe { calloc(n, size) }
-}
-
-unsafe extern "C" fn libc_free(p: *mut c_void) {
-    extern "C" {
-        fn free(p: *mut c_void);
-    }
-    // SAFETY: `p` came from `libc_calloc` (or is null).
-    unsafe { free(p) }
-}
-
 /// One instance of an imported FMU. Statuses are returned as they are; helpers turn
-/// anything worse than a warning into an `Err` carrying the logged messages.
+/// anything worse than a warning into a [`CallError`] carrying the logged messages and
+/// the last time the instance was given (`fmi2SetupExperiment`, `fmi2DoStep`,
+/// `fmi2SetTime`).
 pub struct Slave {
     lib: Arc<Fmu2Library>,
     c: fmi2Component,
+    interface: Interface,
+    name: String,
+    time: std::cell::Cell<Option<f64>>,
+    once_key: Option<String>,
     _callbacks: Box<fmi2CallbackFunctions>,
-    log: LogSink,
+    log: Arc<LogSink>,
+    _temp: Option<Arc<TempDir>>,
 }
 
 // SAFETY: an FMI instance may be used from any one thread at a time.
 unsafe impl Send for Slave {}
+
+/// What `fmi2CompletedIntegratorStep` asks of the importer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct StepRequest {
+    pub enter_event_mode: bool,
+    pub terminate_simulation: bool,
+}
+
+/// What `fmi2NewDiscreteStates` reports (`fmi2EventInfo` with Rust types).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EventInfo {
+    pub new_discrete_states_needed: bool,
+    pub terminate_simulation: bool,
+    pub nominals_of_continuous_states_changed: bool,
+    pub values_of_continuous_states_changed: bool,
+    pub next_event_time: Option<f64>,
+}
 
 impl Slave {
     pub fn component(&self) -> fmi2Component {
@@ -309,20 +850,85 @@ impl Slave {
     pub fn library(&self) -> &Fmu2Library {
         &self.lib
     }
+    pub fn interface(&self) -> Interface {
+        self.interface
+    }
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+    /// Also print every message the FMU logs to standard error as it arrives.
+    pub fn echo_log(&self, on: bool) {
+        self.log
+            .echo
+            .store(on, std::sync::atomic::Ordering::Relaxed);
+    }
     /// Messages logged so far (and clears them).
     pub fn take_log(&self) -> Vec<LogMessage> {
         self.log
+            .kept
             .lock()
-            .map(|mut v| std::mem::take(&mut *v))
+            .map(|mut v| v.drain(..).collect())
             .unwrap_or_default()
     }
 
-    fn check(&self, what: &str, s: fmi2Status) -> Result<fmi2Status, String> {
+    fn check(&self, function: &'static str, s: fmi2Status) -> Result<fmi2Status, CallError> {
         if s <= fmi2Status::fmi2Warning {
             Ok(s)
         } else {
-            let msgs: Vec<String> = self.take_log().into_iter().map(|m| m.message).collect();
-            Err(format!("{what} returned {}: {}", s.name(), msgs.join("; ")))
+            Err(CallError {
+                instance: self.name.clone(),
+                function,
+                status: s,
+                time: self.time.get(),
+                messages: self.take_log(),
+            })
+        }
+    }
+
+    fn misuse(&self, function: &'static str, why: String) -> CallError {
+        CallError {
+            instance: self.name.clone(),
+            function,
+            status: fmi2Status::fmi2Error,
+            time: self.time.get(),
+            messages: vec![LogMessage {
+                instance: self.name.clone(),
+                status: fmi2Status::fmi2Error,
+                category: "importer".into(),
+                message: why,
+            }],
+        }
+    }
+
+    fn cs(&self, function: &'static str) -> Result<&CsFunctions, CallError> {
+        self.lib
+            .cs
+            .as_ref()
+            .filter(|_| self.interface == Interface::CoSimulation)
+            .ok_or_else(|| self.misuse(function, "not a Co-Simulation instance".into()))
+    }
+
+    fn me(&self, function: &'static str) -> Result<&MeFunctions, CallError> {
+        self.lib
+            .me
+            .as_ref()
+            .filter(|_| self.interface == Interface::ModelExchange)
+            .ok_or_else(|| self.misuse(function, "not a Model Exchange instance".into()))
+    }
+
+    fn same_length(
+        &self,
+        function: &'static str,
+        vrs: usize,
+        values: usize,
+    ) -> Result<(), CallError> {
+        if vrs == values {
+            Ok(())
+        } else {
+            Err(self.misuse(
+                function,
+                format!("{vrs} value references but {values} values"),
+            ))
         }
     }
 
@@ -331,7 +937,8 @@ impl Slave {
         tol: Option<f64>,
         start: f64,
         stop: Option<f64>,
-    ) -> Result<(), String> {
+    ) -> Result<(), CallError> {
+        self.time.set(Some(start));
         // SAFETY: valid instance.
         let s = unsafe {
             (self.lib.fmi2SetupExperiment)(
@@ -345,46 +952,106 @@ impl Slave {
         };
         self.check("fmi2SetupExperiment", s).map(|_| ())
     }
-    pub fn enter_initialization_mode(&self) -> Result<(), String> {
+    pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
         // SAFETY: valid instance.
         let s = unsafe { (self.lib.fmi2EnterInitializationMode)(self.c) };
         self.check("fmi2EnterInitializationMode", s).map(|_| ())
     }
-    pub fn exit_initialization_mode(&self) -> Result<(), String> {
+    pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
         // SAFETY: valid instance.
         let s = unsafe { (self.lib.fmi2ExitInitializationMode)(self.c) };
         self.check("fmi2ExitInitializationMode", s).map(|_| ())
     }
-    pub fn do_step(&self, t: f64, h: f64) -> Result<fmi2Status, String> {
+    pub fn do_step(&self, t: f64, h: f64) -> Result<fmi2Status, CallError> {
+        let cs = self.cs("fmi2DoStep")?;
+        self.time.set(Some(t));
         // SAFETY: valid instance.
-        let s = unsafe { (self.lib.fmi2DoStep)(self.c, t, h, fmi2True) };
-        self.check("fmi2DoStep", s)
+        let s = unsafe { (cs.fmi2DoStep)(self.c, t, h, fmi2True) };
+        let r = self.check("fmi2DoStep", s);
+        if r.is_ok() {
+            self.time.set(Some(t + h));
+        }
+        r
+    }
+    /// `fmi2DoStep`, where `fmi2Discard` with `fmi2Terminated` true (the FMU ended the
+    /// simulation during the step) is not an error but `Ok(Some(last successful time))`.
+    pub fn do_step_or_terminate(&self, t: f64, h: f64) -> Result<Option<f64>, CallError> {
+        let cs = self.cs("fmi2DoStep")?;
+        self.time.set(Some(t));
+        // SAFETY: valid instance.
+        let s = unsafe { (cs.fmi2DoStep)(self.c, t, h, fmi2True) };
+        if s == fmi2Status::fmi2Discard {
+            let mut terminated = fmi2False;
+            let mut last = t;
+            // SAFETY: valid instance and out-pointers.
+            let (s1, s2) = unsafe {
+                (
+                    (cs.fmi2GetBooleanStatus)(self.c, fmi2Terminated, &mut terminated),
+                    (cs.fmi2GetRealStatus)(self.c, fmi2LastSuccessfulTime, &mut last),
+                )
+            };
+            if s1 <= fmi2Status::fmi2Warning && terminated != fmi2False {
+                let last = if s2 <= fmi2Status::fmi2Warning && last.is_finite() {
+                    last
+                } else {
+                    t
+                };
+                self.time.set(Some(last));
+                return Ok(Some(last));
+            }
+        }
+        self.check("fmi2DoStep", s)?;
+        self.time.set(Some(t + h));
+        Ok(None)
     }
     /// Raw status of `fmi2DoStep`, for tests of refusals.
     pub fn do_step_status(&self, t: f64, h: f64) -> fmi2Status {
-        // SAFETY: valid instance.
-        unsafe { (self.lib.fmi2DoStep)(self.c, t, h, fmi2True) }
+        match self.cs("fmi2DoStep") {
+            // SAFETY: valid instance.
+            Ok(cs) => unsafe { (cs.fmi2DoStep)(self.c, t, h, fmi2True) },
+            Err(_) => fmi2Status::fmi2Error,
+        }
     }
-    pub fn get_real(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<f64>, String> {
+    pub fn get_real(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<f64>, CallError> {
         let mut out = vec![0.0; vrs.len()];
         // SAFETY: both buffers have `vrs.len()` elements.
         let s =
             unsafe { (self.lib.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
         self.check("fmi2GetReal", s).map(|_| out)
     }
-    pub fn set_real(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> Result<(), String> {
-        if vrs.len() != values.len() {
-            return Err(format!(
-                "fmi2SetReal: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            ));
-        }
+    /// `fmi2GetReal` into a caller's buffer (no allocation per communication step).
+    pub fn get_real_into(
+        &self,
+        vrs: &[fmi2ValueReference],
+        out: &mut [f64],
+    ) -> Result<(), CallError> {
+        self.same_length("fmi2GetReal", vrs.len(), out.len())?;
+        // SAFETY: both buffers have `vrs.len()` elements.
+        let s =
+            unsafe { (self.lib.fmi2GetReal)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetReal", s).map(|_| ())
+    }
+    pub fn set_real(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> Result<(), CallError> {
+        self.same_length("fmi2SetReal", vrs.len(), values.len())?;
         // SAFETY: both buffers have `vrs.len()` elements.
         let s = unsafe { (self.lib.fmi2SetReal)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
         self.check("fmi2SetReal", s).map(|_| ())
     }
-    pub fn get_boolean(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<bool>, String> {
+    pub fn get_integer(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<i32>, CallError> {
+        let mut out = vec![0; vrs.len()];
+        // SAFETY: both buffers have `vrs.len()` elements.
+        let s =
+            unsafe { (self.lib.fmi2GetInteger)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        self.check("fmi2GetInteger", s).map(|_| out)
+    }
+    pub fn set_integer(&self, vrs: &[fmi2ValueReference], values: &[i32]) -> Result<(), CallError> {
+        self.same_length("fmi2SetInteger", vrs.len(), values.len())?;
+        // SAFETY: both buffers have `vrs.len()` elements.
+        let s =
+            unsafe { (self.lib.fmi2SetInteger)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) };
+        self.check("fmi2SetInteger", s).map(|_| ())
+    }
+    pub fn get_boolean(&self, vrs: &[fmi2ValueReference]) -> Result<Vec<bool>, CallError> {
         let mut out = vec![fmi2False; vrs.len()];
         // SAFETY: both buffers have `vrs.len()` elements.
         let s =
@@ -392,18 +1059,28 @@ impl Slave {
         self.check("fmi2GetBoolean", s)
             .map(|_| out.iter().map(|&b| b != fmi2False).collect())
     }
-    pub fn set_boolean(&self, vrs: &[fmi2ValueReference], values: &[bool]) -> Result<(), String> {
-        if vrs.len() != values.len() {
-            return Err(format!(
-                "fmi2SetBoolean: {} value references but {} values",
-                vrs.len(),
-                values.len()
-            ));
-        }
+    pub fn set_boolean(
+        &self,
+        vrs: &[fmi2ValueReference],
+        values: &[bool],
+    ) -> Result<(), CallError> {
+        self.same_length("fmi2SetBoolean", vrs.len(), values.len())?;
         let c: Vec<fmi2Boolean> = values.iter().map(|&b| fmi2Boolean::from(b)).collect();
         // SAFETY: both buffers have `vrs.len()` elements.
         let s = unsafe { (self.lib.fmi2SetBoolean)(self.c, vrs.as_ptr(), vrs.len(), c.as_ptr()) };
         self.check("fmi2SetBoolean", s).map(|_| ())
+    }
+    pub fn set_string(&self, vrs: &[fmi2ValueReference], values: &[&str]) -> Result<(), CallError> {
+        self.same_length("fmi2SetString", vrs.len(), values.len())?;
+        let owned = values
+            .iter()
+            .map(|v| CString::new(*v))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| self.misuse("fmi2SetString", "a value contains NUL".into()))?;
+        let ptrs: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();
+        // SAFETY: both buffers have `vrs.len()` elements; the strings outlive the call.
+        let s = unsafe { (self.lib.fmi2SetString)(self.c, vrs.as_ptr(), vrs.len(), ptrs.as_ptr()) };
+        self.check("fmi2SetString", s).map(|_| ())
     }
     /// Raw status of `fmi2SetReal`, for tests of refusals.
     pub fn set_real_status(&self, vrs: &[fmi2ValueReference], values: &[f64]) -> fmi2Status {
@@ -417,18 +1094,105 @@ impl Slave {
             )
         }
     }
-    pub fn reset(&self) -> Result<(), String> {
+    pub fn reset(&self) -> Result<(), CallError> {
         // SAFETY: valid instance.
         let s = unsafe { (self.lib.fmi2Reset)(self.c) };
         self.check("fmi2Reset", s).map(|_| ())
     }
-    pub fn terminate(&self) -> Result<(), String> {
+    pub fn terminate(&self) -> Result<(), CallError> {
         // SAFETY: valid instance.
         let s = unsafe { (self.lib.fmi2Terminate)(self.c) };
         self.check("fmi2Terminate", s).map(|_| ())
     }
+
+    // ---- Model Exchange ----
+
+    pub fn enter_event_mode(&self) -> Result<(), CallError> {
+        let me = self.me("fmi2EnterEventMode")?;
+        // SAFETY: valid instance.
+        let s = unsafe { (me.fmi2EnterEventMode)(self.c) };
+        self.check("fmi2EnterEventMode", s).map(|_| ())
+    }
+    pub fn enter_continuous_time_mode(&self) -> Result<(), CallError> {
+        let me = self.me("fmi2EnterContinuousTimeMode")?;
+        // SAFETY: valid instance.
+        let s = unsafe { (me.fmi2EnterContinuousTimeMode)(self.c) };
+        self.check("fmi2EnterContinuousTimeMode", s).map(|_| ())
+    }
+    pub fn new_discrete_states(&self) -> Result<EventInfo, CallError> {
+        let me = self.me("fmi2NewDiscreteStates")?;
+        let mut info = fmi2EventInfo::default();
+        // SAFETY: valid instance and out-pointer.
+        let s = unsafe { (me.fmi2NewDiscreteStates)(self.c, &mut info) };
+        self.check("fmi2NewDiscreteStates", s)?;
+        Ok(EventInfo {
+            new_discrete_states_needed: info.newDiscreteStatesNeeded != fmi2False,
+            terminate_simulation: info.terminateSimulation != fmi2False,
+            nominals_of_continuous_states_changed: info.nominalsOfContinuousStatesChanged
+                != fmi2False,
+            values_of_continuous_states_changed: info.valuesOfContinuousStatesChanged != fmi2False,
+            next_event_time: (info.nextEventTimeDefined != fmi2False).then_some(info.nextEventTime),
+        })
+    }
+    pub fn completed_integrator_step(&self) -> Result<StepRequest, CallError> {
+        let me = self.me("fmi2CompletedIntegratorStep")?;
+        let (mut enter, mut terminate) = (fmi2False, fmi2False);
+        // SAFETY: valid instance and out-pointers.
+        let s = unsafe {
+            (me.fmi2CompletedIntegratorStep)(self.c, fmi2True, &mut enter, &mut terminate)
+        };
+        self.check("fmi2CompletedIntegratorStep", s)?;
+        Ok(StepRequest {
+            enter_event_mode: enter != fmi2False,
+            terminate_simulation: terminate != fmi2False,
+        })
+    }
+    pub fn set_time(&self, t: f64) -> Result<(), CallError> {
+        let me = self.me("fmi2SetTime")?;
+        self.time.set(Some(t));
+        // SAFETY: valid instance.
+        let s = unsafe { (me.fmi2SetTime)(self.c, t) };
+        self.check("fmi2SetTime", s).map(|_| ())
+    }
+    pub fn set_continuous_states(&self, x: &[f64]) -> Result<(), CallError> {
+        let me = self.me("fmi2SetContinuousStates")?;
+        // SAFETY: `x` has `x.len()` elements.
+        let s = unsafe { (me.fmi2SetContinuousStates)(self.c, x.as_ptr(), x.len()) };
+        self.check("fmi2SetContinuousStates", s).map(|_| ())
+    }
+    fn get_vector(
+        &self,
+        function: &'static str,
+        pick: fn(&MeFunctions) -> Fmi2GetRealVectorFn,
+        out: &mut [f64],
+    ) -> Result<(), CallError> {
+        let f = pick(self.me(function)?);
+        // SAFETY: `out` has `out.len()` elements.
+        let s = unsafe { f(self.c, out.as_mut_ptr(), out.len()) };
+        self.check(function, s).map(|_| ())
+    }
+    pub fn get_derivatives(&self, out: &mut [f64]) -> Result<(), CallError> {
+        self.get_vector("fmi2GetDerivatives", |m| m.fmi2GetDerivatives, out)
+    }
+    pub fn get_event_indicators(&self, out: &mut [f64]) -> Result<(), CallError> {
+        self.get_vector("fmi2GetEventIndicators", |m| m.fmi2GetEventIndicators, out)
+    }
+    pub fn get_continuous_states(&self, out: &mut [f64]) -> Result<(), CallError> {
+        self.get_vector(
+            "fmi2GetContinuousStates",
+            |m| m.fmi2GetContinuousStates,
+            out,
+        )
+    }
+    pub fn get_nominals_of_continuous_states(&self, out: &mut [f64]) -> Result<(), CallError> {
+        self.get_vector(
+            "fmi2GetNominalsOfContinuousStates",
+            |m| m.fmi2GetNominalsOfContinuousStates,
+            out,
+        )
+    }
     /// `fmi2GetFMUstate` then `fmi2SerializeFMUstate`, freeing the state.
-    pub fn serialize_state(&self) -> Result<Vec<u8>, String> {
+    pub fn serialize_state(&self) -> Result<Vec<u8>, CallError> {
         let mut st: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: valid instance and out-pointers.
         unsafe {
@@ -458,7 +1222,7 @@ impl Slave {
         }
     }
     /// `fmi2DeSerializeFMUstate` then `fmi2SetFMUstate`, freeing the state.
-    pub fn restore_serialized(&self, bytes: &[u8]) -> Result<(), String> {
+    pub fn restore_serialized(&self, bytes: &[u8]) -> Result<(), CallError> {
         let mut st: fmi2FMUstate = std::ptr::null_mut();
         // SAFETY: valid instance, buffer of `bytes.len()` bytes.
         unsafe {
@@ -482,5 +1246,30 @@ impl Drop for Slave {
     fn drop(&mut self) {
         // SAFETY: the instance is valid and freed exactly once.
         unsafe { (self.lib.fmi2FreeInstance)(self.c) }
+        if let Some(key) = &self.once_key {
+            live_instances(|live| {
+                if let Some(n) = live.get_mut(key) {
+                    *n = n.saturating_sub(1);
+                }
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_lone_percent_s_is_expanded_and_other_formats_are_kept() {
+        assert_eq!(expand_message("%s", || "x = 1".into()), "x = 1");
+        assert_eq!(expand_message("error: %s.", || "bad".into()), "error: bad.");
+        assert_eq!(expand_message("100%% done", || unreachable!()), "100% done");
+        assert_eq!(expand_message("x = %g", || unreachable!()), "x = %g");
+        assert_eq!(
+            expand_message("%s at %g", || unreachable!()),
+            "%s at %g",
+            "two conversions: the arguments cannot be read safely, the format is shown"
+        );
     }
 }

@@ -8,17 +8,20 @@
 //! - [`elf`]: what a Linux loader needs of an FMU binary (symbol versions, exports,
 //!   debug sections), read without loading it;
 //! - [`uri`]: the `fmuResourceLocation` URI ↔ local path;
-//! - [`import`]: loading an FMU's binary (libloading) and driving an instance.
+//! - [`import`]: loading an FMU safely (checked archive, description, version, binary
+//!   and symbols) and driving Co-Simulation and Model Exchange instances;
+//! - [`tempdir`]: the private temporary directory an imported FMU is unpacked into.
 
 pub mod archive;
 pub mod description;
 pub mod elf;
 pub mod import;
+pub mod tempdir;
 pub mod types;
 pub mod uri;
 
 pub use description::ModelDescription;
-pub use types::FMI2_CS_FUNCTIONS;
+pub use types::{FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
 
 /// The FMI platform folder of binaries for this build (`binaries/<PLATFORM>/`).
 pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {

@@ -264,3 +264,47 @@ pub const LOG_CATEGORIES: [(&str, &str); 4] = [
     ("logSolver", "Integrator statistics after each step"),
     ("logAll", "Every call"),
 ];
+
+/// `fmi2EventInfo`, filled by `fmi2NewDiscreteStates` (Model Exchange).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct fmi2EventInfo {
+    pub newDiscreteStatesNeeded: fmi2Boolean,
+    pub terminateSimulation: fmi2Boolean,
+    pub nominalsOfContinuousStatesChanged: fmi2Boolean,
+    pub valuesOfContinuousStatesChanged: fmi2Boolean,
+    pub nextEventTimeDefined: fmi2Boolean,
+    pub nextEventTime: fmi2Real,
+}
+
+/// The Model Exchange entry points an importer needs beyond the common ones.
+pub const FMI2_ME_FUNCTIONS: [&str; 10] = [
+    "fmi2EnterEventMode",
+    "fmi2NewDiscreteStates",
+    "fmi2EnterContinuousTimeMode",
+    "fmi2CompletedIntegratorStep",
+    "fmi2SetTime",
+    "fmi2SetContinuousStates",
+    "fmi2GetDerivatives",
+    "fmi2GetEventIndicators",
+    "fmi2GetContinuousStates",
+    "fmi2GetNominalsOfContinuousStates",
+];
+
+pub type Fmi2EnterEventModeFn = Fmi2ComponentFn;
+pub type Fmi2EnterContinuousTimeModeFn = Fmi2ComponentFn;
+pub type Fmi2NewDiscreteStatesFn =
+    unsafe extern "C" fn(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status;
+pub type Fmi2CompletedIntegratorStepFn = unsafe extern "C" fn(
+    c: fmi2Component,
+    no_set_fmu_state_prior_to_current_point: fmi2Boolean,
+    enter_event_mode: *mut fmi2Boolean,
+    terminate_simulation: *mut fmi2Boolean,
+) -> fmi2Status;
+pub type Fmi2SetTimeFn = unsafe extern "C" fn(c: fmi2Component, time: fmi2Real) -> fmi2Status;
+pub type Fmi2SetContinuousStatesFn =
+    unsafe extern "C" fn(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status;
+/// `fmi2GetDerivatives`, `fmi2GetEventIndicators`, `fmi2GetContinuousStates` and
+/// `fmi2GetNominalsOfContinuousStates`: fill `n` reals.
+pub type Fmi2GetRealVectorFn =
+    unsafe extern "C" fn(c: fmi2Component, out: *mut fmi2Real, n: usize) -> fmi2Status;

@@ -10,11 +10,13 @@ pub mod campbell;
 pub mod check;
 pub mod cost;
 pub mod export;
+pub mod fmu;
 pub mod linearize;
 pub mod optimize;
 pub mod response;
 pub mod rotor;
 pub mod simulate;
+pub mod simulate_fmu;
 pub mod sweep;
 pub mod tmm;
 
@@ -44,6 +46,8 @@ pub enum Command {
     Response(response::ResponseArgs),
     /// Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU.
     Export(export::ExportArgs),
+    /// Inspect an FMI 2.0 FMU: `spindle fmu info FILE.fmu`.
+    Fmu(fmu::FmuArgs),
     /// Run every case of a study file in parallel and write one results table.
     Sweep(sweep::SweepArgs),
     /// Mass, inertias, energy, disk stress and rotor count of a flywheel rotor geometry.
@@ -99,6 +103,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Campbell(a) => campbell::run(a),
         Command::Response(a) => response::run(a),
         Command::Export(a) => export::run(a),
+        Command::Fmu(a) => fmu::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Rotor(a) => rotor::run(a),
         Command::Cost(a) => cost::run(a),

@@ -14,10 +14,10 @@ use crate::plot::{self, Chart};
 #[derive(clap::Args, Debug)]
 #[command(
     about = "Simulate a model and write its results as CSV (and optionally a plot)",
-    after_help = "Examples:\n  spindle simulate models/first_order.mo --out result.csv --plot result.svg\n  spindle simulate models/mass_spring_damper.mo -p mass.m=2*lb --vars 'mass.*' --stop 5"
+    after_help = "Examples:\n  spindle simulate models/first_order.mo --out result.csv --plot result.svg\n  spindle simulate models/mass_spring_damper.mo -p mass.m=2*lb --vars 'mass.*' --stop 5\n  spindle simulate controller.fmu --step 1e-3 --input in.csv -p k=2 --out result.csv\n  spindle simulate bouncing_ball.fmu --interface me --rtol 1e-8 --out result.csv"
 )]
 pub struct SimulateArgs {
-    /// Model file (.mo).
+    /// Model file (.mo), or an FMI 2.0 FMU (.fmu) to run on its own.
     pub file: PathBuf,
     /// Stop time in seconds (default: the model's experiment StopTime, else 1).
     #[arg(long, value_name = "T")]
@@ -25,12 +25,21 @@ pub struct SimulateArgs {
     /// Start time in seconds (default: StartTime, else 0).
     #[arg(long, value_name = "T")]
     pub start: Option<f64>,
-    /// Output interval in seconds (default: Interval, else (stop − start)/500).
-    #[arg(long, value_name = "DT")]
+    /// Output interval in seconds (default: Interval, else (stop − start)/500). For an
+    /// FMU: the communication step (Co-Simulation) or output interval (Model Exchange),
+    /// default DefaultExperiment stepSize, else (stop − start)/500.
+    #[arg(long, visible_alias = "step", value_name = "DT")]
     pub interval: Option<f64>,
     /// Relative tolerance of the integrator (default: Tolerance, else 1e-6).
-    #[arg(long = "tol", value_name = "RTOL")]
+    #[arg(long = "tol", visible_alias = "rtol", value_name = "RTOL")]
     pub tol: Option<f64>,
+    /// FMU only: input signals from a CSV file in the FMI cross-check format (first
+    /// column `time`; continuous Real inputs interpolated linearly, discrete ones held).
+    #[arg(long, value_name = "FILE")]
+    pub input: Option<PathBuf>,
+    /// FMU only: which interface to run (default: Co-Simulation when the FMU has it).
+    #[arg(long, value_enum, value_name = "cs|me")]
+    pub interface: Option<FmuInterface>,
     /// Override a parameter: dotted name = expression with units, e.g. `-p rotor.m=20*lb`
     /// or a model parameter `-p rpm=20000`. Repeatable.
     #[arg(short = 'p', long = "param", value_name = "NAME=VALUE")]
@@ -45,6 +54,15 @@ pub struct SimulateArgs {
     /// `sensor*.y,rotor.x` (default: every variable).
     #[arg(long, value_name = "PATTERNS", value_delimiter = ',')]
     pub vars: Vec<String>,
+}
+
+/// The FMI interface `spindle simulate FILE.fmu` runs.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FmuInterface {
+    /// Co-Simulation: the FMU's own solver, stepped by `fmi2DoStep`.
+    Cs,
+    /// Model Exchange: integrated by Spindle's BDF.
+    Me,
 }
 
 /// `*` matches any run of characters, `?` one character; everything else literally.
@@ -147,7 +165,7 @@ pub fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std:
     Ok(())
 }
 
-fn check_positive(name: &str, v: Option<f64>) -> Result<(), CliError> {
+pub(crate) fn check_positive(name: &str, v: Option<f64>) -> Result<(), CliError> {
     match v {
         Some(x) if !(x.is_finite() && x > 0.0) => Err(CliError::Usage(format!(
             "{name} must be a positive number, got {}",
@@ -158,6 +176,19 @@ fn check_positive(name: &str, v: Option<f64>) -> Result<(), CliError> {
 }
 
 pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    if super::simulate_fmu::is_fmu(&a.file) {
+        return super::simulate_fmu::run(a);
+    }
+    for (flag, given) in [
+        ("--input", a.input.is_some()),
+        ("--interface", a.interface.is_some()),
+    ] {
+        if given {
+            return Err(CliError::Usage(format!(
+                "{flag} applies to FMUs (.fmu files) only"
+            )));
+        }
+    }
     let overrides = a
         .params
         .iter()
@@ -329,7 +360,11 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
 
 /// Which recorded columns go into the plot: what `--vars` chose, else the model's
 /// top-level outputs when it has any (a rig has a hundred internal signals), else all.
-fn plotted_columns(names: &[String], outputs: &[String], vars_given: bool) -> Vec<usize> {
+pub(crate) fn plotted_columns(
+    names: &[String],
+    outputs: &[String],
+    vars_given: bool,
+) -> Vec<usize> {
     let outs: Vec<usize> = (0..names.len())
         .filter(|&k| outputs.contains(&names[k]))
         .collect();
@@ -342,7 +377,7 @@ fn plotted_columns(names: &[String], outputs: &[String], vars_given: bool) -> Ve
 
 /// A chart title that fits: the model name and the first line of its description, cut
 /// at a word boundary.
-fn title_of(name: &str, description: &str) -> String {
+pub(crate) fn title_of(name: &str, description: &str) -> String {
     const MAX: usize = 80;
     let first = description.lines().next().unwrap_or("").trim();
     let mut title = if first.is_empty() {
@@ -360,7 +395,7 @@ fn title_of(name: &str, description: &str) -> String {
 
 /// One panel per unit, so that volts and amperes each get an axis of their own; long
 /// series are thinned to their envelope (a 0.2 s run at 10 µs is 20,000 points).
-fn charts_by_unit<'a>(
+pub(crate) fn charts_by_unit<'a>(
     title: &str,
     ts: &TimeSeries,
     columns: &[usize],

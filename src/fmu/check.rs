@@ -201,6 +201,10 @@ fn round_trip(fmu: &Path, scratch: &Path, md: &ModelDescription) -> Result<Strin
     }
 }
 
-fn read<T>(s: &Slave, name: &str, get: impl Fn(&Slave) -> Result<T, String>) -> Result<T, String> {
+fn read<T>(
+    s: &Slave,
+    name: &str,
+    get: impl Fn(&Slave) -> Result<T, spindle_fmi::import::CallError>,
+) -> Result<T, String> {
     get(s).map_err(|e| format!("reading parameter {name} back failed: {e}"))
 }

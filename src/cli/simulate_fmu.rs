@@ -1,0 +1,199 @@
+//! `spindle simulate FILE.fmu`: an FMI 2.0 FMU run on its own (see `docs/fmu-import.md`).
+//!
+//! A run that fails midway (the FMU returns fmi2Error or fmi2Fatal, the integrator
+//! gives up) still writes the rows recorded up to the failure to `--out` (atomically,
+//! like every result file), and the error says so and how many rows there are.
+
+use std::path::Path;
+use std::time::Instant;
+
+use spindle_fmi::import::{Fmu, Interface};
+
+use super::simulate::{
+    charts_by_unit, check_positive, plotted_columns, title_of, write_atomically, write_csv,
+    FmuInterface, SimulateArgs,
+};
+use super::CliError;
+use crate::fmu_import::{self, Experiment, InputTable};
+use crate::lang::numfmt::Num;
+use crate::plot;
+
+pub fn is_fmu(path: &Path) -> bool {
+    path.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("fmu"))
+}
+
+fn parse_start_value(s: &str) -> Result<(String, String), CliError> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| CliError::Usage(format!("-p {s:?}: expected NAME=VALUE")))?;
+    let name = name.trim();
+    if name.is_empty() {
+        return Err(CliError::Usage(format!("-p {s:?}: the name is empty")));
+    }
+    Ok((name.to_string(), value.trim().to_string()))
+}
+
+pub fn run(a: SimulateArgs) -> Result<(), CliError> {
+    check_positive("--step", a.interval)?;
+    check_positive("--rtol", a.tol)?;
+    if let Some(path) = &a.plot {
+        plot::check_path(path).map_err(|e| CliError::Usage(format!("--plot: {e}")))?;
+    }
+    for (n, v) in [("--start", a.start), ("--stop", a.stop)] {
+        if v.is_some_and(|x| !x.is_finite()) {
+            return Err(CliError::Usage(format!("{n} must be a finite number")));
+        }
+    }
+    if !a.file.is_file() {
+        return Err(CliError::Usage(format!(
+            "{}: no such file",
+            a.file.display()
+        )));
+    }
+    let start_values = a
+        .params
+        .iter()
+        .map(|s| parse_start_value(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let fmu = Fmu::load(&a.file).map_err(|e| CliError::Model(format!("error: {e}")))?;
+    let interface = match a.interface {
+        Some(FmuInterface::Cs) => Interface::CoSimulation,
+        Some(FmuInterface::Me) => Interface::ModelExchange,
+        None => fmu.interfaces()[0],
+    };
+    let input = a
+        .input
+        .as_ref()
+        .map(|p| InputTable::read(p, &fmu.description))
+        .transpose()
+        .map_err(|e| CliError::Usage(format!("--input: {e}")))?;
+    let experiment = Experiment {
+        interface,
+        start: a.start,
+        stop: a.stop,
+        step: a.interval,
+        rtol: a.tol,
+        start_values,
+        input,
+        vars: a.vars.clone(),
+        echo_log: true,
+    };
+    // Settings and selections are the user's to fix: usage errors, before any FMU call.
+    fmu_import::settings(&fmu.description, &experiment).map_err(CliError::Usage)?;
+    let wall = Instant::now();
+    let model = fmu.description.model_name.clone();
+    let run = match fmu_import::simulate(&fmu, &experiment) {
+        Ok(run) => run,
+        Err(e) => return Err(report_failure(&a, &model, e)),
+    };
+    let st = run.stats;
+    let ended = if st.terminated_early {
+        format!(
+            " (the FMU terminated the simulation at t = {} s)",
+            Num(run
+                .series
+                .time
+                .last()
+                .copied()
+                .unwrap_or(run.settings.start))
+        )
+    } else {
+        String::new()
+    };
+    match interface {
+        Interface::CoSimulation => eprintln!(
+            "simulated {model} (Co-Simulation) from {} s to {} s in {:.3} s: {} communication steps of {} s{ended}",
+            Num(run.settings.start),
+            Num(run.settings.stop),
+            wall.elapsed().as_secs_f64(),
+            st.steps,
+            Num(run.settings.step)
+        ),
+        Interface::ModelExchange => eprintln!(
+            "simulated {model} (Model Exchange, BDF, rtol {}) from {} s to {} s in {:.3} s: {} steps, {} derivative evaluations, {} Jacobians, {} events{ended}",
+            Num(run.settings.rtol),
+            Num(run.settings.start),
+            Num(run.settings.stop),
+            wall.elapsed().as_secs_f64(),
+            st.steps,
+            st.rhs_evaluations,
+            st.jacobian_evaluations,
+            st.events
+        ),
+    }
+    write_results(&a, &fmu, &run.series)
+}
+
+/// The error of a failed run; the rows recorded before a midway failure are written.
+fn report_failure(a: &SimulateArgs, model: &str, e: fmu_import::RunError) -> CliError {
+    let Some(partial) = e.partial.filter(|p| !p.time.is_empty()) else {
+        return CliError::Model(format!(
+            "error: simulation of {model} failed: {}\n(no result file was written)",
+            e.message
+        ));
+    };
+    let last = partial.time.last().copied().unwrap_or(f64::NAN);
+    let kept = match &a.out {
+        Some(path) => match write_atomically(path, |w| write_csv(w, &partial)) {
+            Ok(()) => format!(
+                "{} holds the {} rows up to t = {} s, the last time before the failure",
+                path.display(),
+                partial.time.len(),
+                Num(last)
+            ),
+            Err(w) => format!("the partial results could not be written either: {w}"),
+        },
+        None => "no result file was written (no --out)".to_string(),
+    };
+    CliError::Model(format!(
+        "error: simulation of {model} failed: {}\n({kept})",
+        e.message
+    ))
+}
+
+fn write_results(
+    a: &SimulateArgs,
+    fmu: &Fmu,
+    ts: &spindle_components::TimeSeries,
+) -> Result<(), CliError> {
+    match &a.out {
+        Some(path) => {
+            write_atomically(path, |w| write_csv(w, ts)).map_err(CliError::Model)?;
+            eprintln!(
+                "wrote {} ({} rows, {} variables)",
+                path.display(),
+                ts.time.len(),
+                ts.names.len()
+            );
+        }
+        None if a.plot.is_none() => {
+            let stdout = std::io::stdout();
+            write_csv(&mut stdout.lock(), ts)
+                .map_err(|e| CliError::Model(format!("cannot write results: {e}")))?;
+        }
+        None => {}
+    }
+    if let Some(path) = &a.plot {
+        let md = &fmu.description;
+        let columns = plotted_columns(&ts.names, &ts.names, !a.vars.is_empty());
+        let unit = |k: usize| {
+            md.variable(&ts.names[k])
+                .and_then(|v| match &v.ty {
+                    spindle_fmi::description::VariableType::Real { unit, .. } => unit.as_deref(),
+                    _ => None,
+                })
+                .unwrap_or("")
+        };
+        let title = md.description.clone().unwrap_or_default();
+        let charts = charts_by_unit(&title_of(&md.model_name, &title), ts, &columns, unit);
+        plot::save_stacked(&charts, path).map_err(CliError::Model)?;
+        eprintln!(
+            "wrote {} ({} variables in {} panel(s))",
+            path.display(),
+            columns.len(),
+            charts.len()
+        );
+    }
+    Ok(())
+}
