@@ -47,6 +47,10 @@ struct Case<'a> {
     start_values: &'a [(&'a str, &'a str)],
     /// Environment for Spindle's process (fmpy runs in Python, which has it already).
     env: &'a [(&'a str, &'a str)],
+    /// A wider tolerance than the interface's, where the case's comment derives it.
+    tolerance: Option<f64>,
+    /// Where the FMU itself ends the simulation before the stop time.
+    terminates_at: Option<f64>,
 }
 
 impl<'a> Case<'a> {
@@ -60,11 +64,15 @@ impl<'a> Case<'a> {
             input: None,
             start_values: &[],
             env: &[],
+            tolerance: None,
+            terminates_at: None,
         }
     }
 
     fn tolerance(&self) -> f64 {
-        if self.interface == "me" {
+        if let Some(t) = self.tolerance {
+            t
+        } else if self.interface == "me" {
             ME_TOLERANCE
         } else {
             CS_TOLERANCE
@@ -160,17 +168,18 @@ impl<'a> Case<'a> {
         self.run_fmpy(&fmpy_csv, &outputs);
         let ours = on_grid(&spindle_csv, self.start, self.stop, self.step);
         let theirs = on_grid(&fmpy_csv, self.start, self.stop, self.step);
-        let n = ((self.stop - self.start) / self.step).round() as usize + 1;
+        let end = self.terminates_at.unwrap_or(self.stop);
+        let n = ((end - self.start) / self.step).round() as usize + 1;
         assert_eq!(
-            ours.rows.len(),
-            n,
-            "{}: Spindle's result lacks grid points",
+            ours.rows.keys().collect::<Vec<_>>(),
+            theirs.rows.keys().collect::<Vec<_>>(),
+            "{}: Spindle's and fmpy's results cover different grid points",
             self.label()
         );
         assert_eq!(
-            theirs.rows.len(),
+            ours.rows.len(),
             n,
-            "{}: fmpy's result lacks grid points",
+            "{}: the results end before {end} s",
             self.label()
         );
         let mut worst = (0.0, String::new());
@@ -267,10 +276,8 @@ fn reference_fmus_cs_and_me_agree_with_fmpy() {
     let dir = scratch("third-party-reference");
     // Each over its DefaultExperiment (Resource has no step: 1 s / 100).
     let experiments = [
-        ("BouncingBall", 0.0, 3.0, 0.01),
         ("Dahlquist", 0.0, 10.0, 0.1),
         ("Resource", 0.0, 1.0, 0.01),
-        ("Stair", 0.0, 10.0, 0.2),
         ("VanDerPol", 0.0, 20.0, 0.01),
     ];
     for (model, start, stop, step) in experiments {
@@ -278,6 +285,69 @@ fn reference_fmus_cs_and_me_agree_with_fmpy() {
         for interface in ["cs", "me"] {
             Case::new(&fmu, interface, start, stop, step).assert_agree(&dir);
         }
+    }
+    // Stair counts up by one every second (time events) and ends the simulation itself
+    // when the count reaches 10, at 9 s: fmi2Discard with fmi2Terminated in
+    // Co-Simulation, terminateSimulation from the event update in Model Exchange.
+    let stair = reference("Stair");
+    let mut cs = Case::new(&stair, "cs", 0.0, 10.0, 0.2);
+    cs.terminates_at = Some(9.0);
+    cs.assert_agree(&dir);
+    // fmpy's Model Exchange result stops with the count before that last event (9),
+    // Spindle's records the event's outcome (10) as both Co-Simulation runs do; up to
+    // it they agree.
+    Case::new(&stair, "me", 0.0, 8.8, 0.2).assert_agree(&dir);
+    let out = dir.join("Stair-me-to-stop.csv");
+    spindle_ok(&[
+        "simulate",
+        stair.to_str().unwrap(),
+        "--interface",
+        "me",
+        "--step",
+        "0.2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (_, rows) = read_csv(&out);
+    assert_eq!(rows.last().unwrap(), &vec![9.0, 10.0]);
+}
+
+/// The times that occur twice in a result: Spindle's rows just before and just after
+/// each event.
+fn event_times(csv: &Path) -> Vec<f64> {
+    let (_, rows) = read_csv(csv);
+    rows.windows(2)
+        .filter(|w| w[0][0] == w[1][0])
+        .map(|w| w[0][0])
+        .collect()
+}
+
+#[test]
+fn reference_bouncing_ball_agrees_with_fmpy_and_bounces_at_the_analytic_times() {
+    let dir = scratch("third-party-bouncing");
+    let fmu = reference("BouncingBall");
+    Case::new(&fmu, "cs", 0.0, 3.0, 0.01).assert_agree(&dir);
+    // Model Exchange: fmpy's CVode locates the bounces late, by 2e-7 s at the first and
+    // by 1.1e-4 s at the eleventh (against the analytic times below); a bounce δ late
+    // moves v on the grid after it by about (1 + e)·g·δ, i.e. up to 2e-3 m/s, 3e-4 of
+    // v's range of 7.5 m/s. Hence 1e-3 here, and the bounce times checked on their own.
+    let mut me = Case::new(&fmu, "me", 0.0, 3.0, 0.01);
+    me.tolerance = Some(1e-3);
+    me.assert_agree(&dir);
+    // h(0) = 1 m at rest, g = 9.81 m/s², e = 0.7: the first impact at sqrt(2 h / g), then
+    // each flight lasts 2 v_n / g with v_n = e^n sqrt(2 g h).
+    let events = event_times(&dir.join("BouncingBall-me-spindle.csv"));
+    assert!(events.len() >= 10, "{events:?}");
+    let (g, e) = (9.81f64, 0.7f64);
+    let mut t = (2.0 / g).sqrt();
+    let mut v = (2.0 * g).sqrt();
+    for (n, &te) in events.iter().take(10).enumerate() {
+        assert!(
+            (te - t).abs() < 1e-8,
+            "bounce {n} at {te} s, analytically at {t} s"
+        );
+        v *= e;
+        t += 2.0 * v / g;
     }
 }
 

@@ -30,11 +30,12 @@ const MODELS: [Model; 4] = [
         stop: 10.0,
         step: 0.1,
     },
+    // Stair ends the simulation itself at 9 s (see the failing case below).
     Model {
         name: "Stair",
         start: 0.0,
-        stop: 10.0,
-        step: 0.2,
+        stop: 8.5,
+        step: 0.1,
     },
     Model {
         name: "VanDerPol",
@@ -142,11 +143,21 @@ fn model_exchange_against_the_co_simulation_references_passes_into_an_out_dir() 
         out.to_str().unwrap(),
     ]);
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     for m in &MODELS {
         assert_eq!(verdict(&stdout, m.name), ("passed".into(), "me".into()));
-        assert!(out.join(m.name).join(format!("{}_out.csv", m.name)).is_file());
-        assert!(!tree.join(m.name).join(format!("{}_out.csv", m.name)).exists());
+        assert!(out
+            .join(m.name)
+            .join(format!("{}_out.csv", m.name))
+            .is_file());
+        assert!(!tree
+            .join(m.name)
+            .join(format!("{}_out.csv", m.name))
+            .exists());
     }
 }
 
@@ -170,15 +181,32 @@ fn a_tampered_reference_fails_and_a_missing_one_is_only_simulated() {
     }
     std::fs::write(&reference, text).unwrap();
     lay_out(&dir, &MODELS[1], false);
+    // Stair's reference to 10 s: the FMU ends the simulation at 9 s, short of the stop
+    // time.
+    let stair_to_stop = Model {
+        name: "Stair",
+        start: 0.0,
+        stop: 10.0,
+        step: 0.2,
+    };
+    lay_out(&dir, &stair_to_stop, true);
     let o = spindle(&["xcheck", dir.to_str().unwrap()]);
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(o.status.code(), Some(1), "{stdout}");
     assert_eq!(verdict(&stdout, "VanDerPol").0, "failed");
-    assert!(stdout.contains("of the samples of `x0` lie outside the band"), "{stdout}");
+    assert!(
+        stdout.contains("of the samples of `x0` lie outside the band"),
+        "{stdout}"
+    );
     assert_eq!(verdict(&stdout, "Dahlquist").0, "simulated");
+    assert_eq!(verdict(&stdout, "Stair").0, "failed");
+    assert!(
+        stdout.contains("the result ends at 9 s, before the stop time 10 s"),
+        "{stdout}"
+    );
     assert!(dir.join("Dahlquist/Dahlquist_out.csv").is_file());
     assert!(
-        String::from_utf8_lossy(&o.stderr).contains("1 of 2 FMUs failed"),
+        String::from_utf8_lossy(&o.stderr).contains("2 of 3 FMUs failed"),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );

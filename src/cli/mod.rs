@@ -19,6 +19,7 @@ pub mod simulate;
 pub mod simulate_fmu;
 pub mod sweep;
 pub mod tmm;
+pub mod xcheck;
 
 /// Spindle: simulate flywheel machinery built from causal blocks, analyse it, export FMUs.
 #[derive(Parser, Debug)]
@@ -58,6 +59,8 @@ pub enum Command {
     Optimize(optimize::OptimizeArgs),
     /// Natural frequencies and mode shapes of a flexible rotor by the transfer-matrix method.
     Tmm(tmm::TmmArgs),
+    /// Run a folder of FMUs laid out as the FMI cross-check expects; judge each against its reference.
+    Xcheck(xcheck::XcheckArgs),
 }
 
 /// A failed command: model errors exit with 1, usage errors with 2.
@@ -109,5 +112,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Cost(a) => cost::run(a),
         Command::Optimize(a) => optimize::run(a),
         Command::Tmm(a) => tmm::run(a),
+        Command::Xcheck(a) => xcheck::run(a),
     }
 }
