@@ -224,3 +224,54 @@ fn an_unloadable_fmu_is_an_error_row_not_a_crash() {
     assert_eq!(verdict(&stdout, "Broken").0, "error");
     assert_eq!(verdict(&stdout, "Dahlquist").0, "passed");
 }
+
+#[test]
+fn the_reference_fmus_pass_against_the_results_their_project_ships() {
+    // Each Reference FMU carries its project's result of the default experiment in
+    // `extra/org.fmi-standard.fmi-ls-ref/<Model>_out.csv`: a reference from another
+    // importer (the project's fmusim), not from fmpy. Stair's ends at 9 s, where the
+    // FMU ends the simulation.
+    let dir = scratch("xcheck-shipped");
+    let models = [
+        ("BouncingBall", 3.0, 0.01),
+        ("Dahlquist", 10.0, 0.1),
+        ("Resource", 1.0, 0.01),
+        ("Stair", 9.0, 0.2),
+        ("VanDerPol", 20.0, 0.01),
+    ];
+    for (name, stop, step) in models {
+        let folder = lay_out(
+            &dir,
+            &Model {
+                name,
+                start: 0.0,
+                stop,
+                step,
+            },
+            false,
+        );
+        let fmu = folder.join(format!("{name}.fmu"));
+        let shipped = spindle_fmi::archive::read_entry(
+            &fmu,
+            &format!("extra/org.fmi-standard.fmi-ls-ref/{name}_out.csv"),
+        )
+        .unwrap();
+        std::fs::write(folder.join(format!("{name}_ref.csv")), shipped).unwrap();
+    }
+    for interface in ["cs", "me"] {
+        let o = spindle(&["xcheck", dir.to_str().unwrap(), "--interface", interface]);
+        let stdout = String::from_utf8_lossy(&o.stdout);
+        assert!(
+            o.status.success(),
+            "{stdout}\n{}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        for (name, _, _) in models {
+            assert_eq!(
+                verdict(&stdout, name),
+                ("passed".into(), interface.into()),
+                "{stdout}"
+            );
+        }
+    }
+}
