@@ -5,7 +5,9 @@
 pub mod analysis;
 pub mod cli;
 pub mod fmu;
+pub mod fmu_import;
 pub mod lang;
 pub mod model;
 pub mod plot;
 pub mod study;
+pub mod xcheck;

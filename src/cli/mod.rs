@@ -10,13 +10,16 @@ pub mod campbell;
 pub mod check;
 pub mod cost;
 pub mod export;
+pub mod fmu;
 pub mod linearize;
 pub mod optimize;
 pub mod response;
 pub mod rotor;
 pub mod simulate;
+pub mod simulate_fmu;
 pub mod sweep;
 pub mod tmm;
+pub mod xcheck;
 
 /// Spindle: simulate flywheel machinery built from causal blocks, analyse it, export FMUs.
 #[derive(Parser, Debug)]
@@ -44,6 +47,8 @@ pub enum Command {
     Response(response::ResponseArgs),
     /// Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU.
     Export(export::ExportArgs),
+    /// Inspect an FMI 2.0 FMU: `spindle fmu info FILE.fmu`.
+    Fmu(fmu::FmuArgs),
     /// Run every case of a study file in parallel and write one results table.
     Sweep(sweep::SweepArgs),
     /// Mass, inertias, energy, disk stress and rotor count of a flywheel rotor geometry.
@@ -54,6 +59,8 @@ pub enum Command {
     Optimize(optimize::OptimizeArgs),
     /// Natural frequencies and mode shapes of a flexible rotor by the transfer-matrix method.
     Tmm(tmm::TmmArgs),
+    /// Run a folder of FMUs laid out as the FMI cross-check expects; judge each against its reference.
+    Xcheck(xcheck::XcheckArgs),
 }
 
 /// A failed command: model errors exit with 1, usage errors with 2.
@@ -99,10 +106,12 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Campbell(a) => campbell::run(a),
         Command::Response(a) => response::run(a),
         Command::Export(a) => export::run(a),
+        Command::Fmu(a) => fmu::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Rotor(a) => rotor::run(a),
         Command::Cost(a) => cost::run(a),
         Command::Optimize(a) => optimize::run(a),
         Command::Tmm(a) => tmm::run(a),
+        Command::Xcheck(a) => xcheck::run(a),
     }
 }
