@@ -84,14 +84,58 @@ pub struct CampbellResult {
     /// Largest real part over every eigenvalue and speed, and where.
     pub max_real: f64,
     pub max_real_speed: f64,
+    /// Largest `Re λ / |λ|` (the negative of the smallest damping ratio, real modes
+    /// included) over every non-zero eigenvalue and speed, and where.
+    pub max_relative_real: f64,
+    pub max_relative_real_speed: f64,
     /// States excluded from the eigenvalue problem (at the first point) and why.
     pub excluded: Vec<(String, &'static str)>,
 }
 
+/// An eigenvalue counts as off the imaginary axis only when `|Re λ| > TOL·|λ|`, i.e.
+/// when its damping ratio exceeds 10⁻⁹ in magnitude. The eigenvalue solver is backward
+/// stable: a well-conditioned eigenvalue carries an absolute error of order
+/// `ε·‖A‖ ≈ 2·10⁻¹⁶·‖A‖`, which for the ratio `‖A‖/|λ|` of up to 10⁶ between the fastest
+/// and the slowest dynamics of a rotor-bearing-controller model is below 10⁻⁹·|λ| (an
+/// undamped rotor shows `Re λ ≈ +2·10⁻¹¹ 1/s` on modes of ~100 rad/s). No physical
+/// structure has a damping ratio of 10⁻⁹ (material damping is 10⁻⁴ and more), so
+/// nothing real is hidden by the tolerance.
+pub const STABILITY_TOLERANCE: f64 = 1e-9;
+
+/// Stability of the linearised model over a sweep.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Stability {
+    /// Every eigenvalue has `Re λ < −TOL·|λ|` at every speed.
+    Asymptotic,
+    /// No eigenvalue has `Re λ > TOL·|λ|`, some lie on the imaginary axis within
+    /// round-off (an undamped model, or a zero eigenvalue).
+    Marginal,
+    /// Some eigenvalue has `Re λ > TOL·|λ|`.
+    Unstable,
+}
+
+impl Stability {
+    /// The verdict from the largest `Re λ / |λ|` of a set of eigenvalues.
+    pub fn of(max_relative_real: f64) -> Self {
+        if max_relative_real > STABILITY_TOLERANCE {
+            Stability::Unstable
+        } else if max_relative_real < -STABILITY_TOLERANCE {
+            Stability::Asymptotic
+        } else {
+            Stability::Marginal
+        }
+    }
+}
+
 impl CampbellResult {
-    /// All eigenvalues strictly in the left half-plane at every speed.
+    /// All eigenvalues in the left half-plane at every speed, by more than round-off
+    /// ([`STABILITY_TOLERANCE`]).
     pub fn stable(&self) -> bool {
-        self.max_real < 0.0
+        self.stability() == Stability::Asymptotic
+    }
+    /// The verdict with the round-off tolerance [`STABILITY_TOLERANCE`].
+    pub fn stability(&self) -> Stability {
+        Stability::of(self.max_relative_real)
     }
     /// The resonant tracks of the feedback loop (oscillatory, damping ratio below 1/√2
     /// somewhere in the sweep) sorted by mean frequency, at most `n`.
@@ -397,11 +441,18 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
     let mut least: Option<LeastDamped> = None;
     let mut max_real = f64::NEG_INFINITY;
     let mut max_real_speed = speeds[0];
+    let mut max_relative_real = f64::NEG_INFINITY;
+    let mut max_relative_real_speed = speeds[0];
     for (k, p) in points.iter().enumerate() {
         for m in &p.modal.modes {
             if m.lambda.re > max_real {
                 max_real = m.lambda.re;
                 max_real_speed = p.speed;
+            }
+            let relative = m.relative_real();
+            if relative > max_relative_real {
+                max_relative_real = relative;
+                max_relative_real_speed = p.speed;
             }
             if m.lambda.im < 0.0 || !m.in_loop() {
                 continue; // the conjugate twin has the same damping
@@ -426,6 +477,8 @@ pub fn campbell_from_points(points: &[CampbellPoint]) -> Result<CampbellResult, 
         least_damped: least,
         max_real,
         max_real_speed,
+        max_relative_real,
+        max_relative_real_speed,
         excluded: points[0].modal.excluded.clone(),
     })
 }

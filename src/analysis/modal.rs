@@ -65,6 +65,16 @@ pub struct Mode {
 }
 
 impl Mode {
+    /// `Re λ / |λ|`, the negative damping ratio (0 for a zero eigenvalue, which lies on
+    /// the imaginary axis).
+    pub fn relative_real(&self) -> f64 {
+        let norm = self.lambda.norm();
+        if norm > 0.0 {
+            self.lambda.re / norm
+        } else {
+            0.0
+        }
+    }
     /// Oscillatory: `Im λ > 10⁻³·|λ|` (damping ratio below 0.9999995); smaller imaginary
     /// parts are numerical splitting of repeated real eigenvalues.
     pub fn is_oscillatory(&self) -> bool {
@@ -175,6 +185,14 @@ impl ModalResult {
         self.modes
             .iter()
             .map(|m| m.lambda.re)
+            .fold(f64::NEG_INFINITY, f64::max)
+    }
+    /// Largest `Re λ / |λ|` of all eigenvalues (see
+    /// [`super::campbell::Stability::of`] for the verdict with a round-off tolerance).
+    pub fn max_relative_real(&self) -> f64 {
+        self.modes
+            .iter()
+            .map(Mode::relative_real)
             .fold(f64::NEG_INFINITY, f64::max)
     }
     /// The mode of the feedback loop with the smallest damping ratio (oscillatory or real).

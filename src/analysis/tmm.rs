@@ -298,19 +298,55 @@ impl TmmRotor {
             z = zn;
             shape.push((x, z[0], z[1]));
         }
-        let peak = shape
-            .iter()
-            .map(|s| s.1)
-            .max_by(|a, b| a.abs().total_cmp(&b.abs()))
-            .unwrap_or(1.0);
-        if peak != 0.0 {
-            for s in shape.iter_mut() {
-                s.1 /= peak;
-                s.2 /= peak;
-            }
-        }
+        normalise_to_peak(&mut shape);
         shape
     }
+}
+
+/// Scales a shape `(x, w, ψ)` so that its displacement of largest magnitude is +1.
+fn normalise_to_peak(shape: &mut [(f64, f64, f64)]) {
+    let peak = shape
+        .iter()
+        .map(|s| s.1)
+        .max_by(|a, b| a.abs().total_cmp(&b.abs()))
+        .unwrap_or(1.0);
+    if peak != 0.0 {
+        for s in shape.iter_mut() {
+            s.1 /= peak;
+            s.2 /= peak;
+        }
+    }
+}
+
+/// The non-rotating finite-element modes of `plane` as [`TmmMode`]s, for listing and
+/// writing beside the transfer-matrix ones: modes `skip … skip + n` (skip the two
+/// rigid-body modes of a free rotor), the shape at every node, normalised as the
+/// transfer-matrix shapes (largest displacement +1). `None` when the mass matrix is
+/// not positive definite.
+pub fn finite_element_modes(
+    plane: &spindle_components::rotors::timoshenko::Plane,
+    skip: usize,
+    n: usize,
+) -> Option<Vec<TmmMode>> {
+    let (omegas, vectors) = plane.modes()?;
+    Some(
+        omegas
+            .iter()
+            .enumerate()
+            .skip(skip)
+            .take(n)
+            .map(|(k, &omega)| {
+                let mut shape: Vec<(f64, f64, f64)> = plane
+                    .nodes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| (x, vectors[(2 * i, k)], vectors[(2 * i + 1, k)]))
+                    .collect();
+                normalise_to_peak(&mut shape);
+                TmmMode { omega, shape }
+            })
+            .collect(),
+    )
 }
 
 fn bisect(f: &dyn Fn(f64) -> f64, mut a: f64, mut b: f64, mut fa: f64) -> f64 {

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use super::linearize::parse_overrides;
 use super::CliError;
-use crate::analysis::campbell::CampbellResult;
+use crate::analysis::campbell::{CampbellResult, Stability, STABILITY_TOLERANCE};
 use crate::analysis::driver::Sweep;
 use crate::analysis::modal::Whirl;
 use crate::analysis::parse_speed_spec;
@@ -186,16 +186,25 @@ pub fn report(res: &CampbellResult, param: &str, unit: &str, n_modes: usize) -> 
             ld.dominant_state
         );
     }
+    let verdict = match res.stability() {
+        Stability::Asymptotic => {
+            format!("every eigenvalue in the left half-plane from {first} to {last} {unit}")
+        }
+        Stability::Marginal => format!(
+            "marginally stable: eigenvalues on the imaginary axis within round-off \
+             (|Re λ| ≤ {STABILITY_TOLERANCE:e}·|λ|: undamped), none to the right"
+        ),
+        Stability::Unstable => {
+            format!("NOT stable: an eigenvalue has Re λ > {STABILITY_TOLERANCE:e}·|λ|")
+        }
+    };
     let _ = writeln!(
         s,
-        "stability: {} (max Re λ = {:.4e} 1/s at {param} = {})",
-        if res.stable() {
-            format!("every eigenvalue in the left half-plane from {first} to {last} {unit}")
-        } else {
-            "NOT stable: an eigenvalue has Re λ ≥ 0".to_string()
-        },
+        "stability: {verdict} (max Re λ = {:.4e} 1/s at {param} = {}; max Re λ/|λ| = {:.3e} at {param} = {})",
         res.max_real,
-        res.max_real_speed
+        res.max_real_speed,
+        res.max_relative_real,
+        res.max_relative_real_speed
     );
     s
 }

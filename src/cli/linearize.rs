@@ -3,6 +3,7 @@
 use std::path::PathBuf;
 
 use super::CliError;
+use crate::analysis::campbell::Stability;
 use crate::analysis::driver::operating_point;
 use crate::analysis::linearize::{jacobians, OutputSet};
 use crate::analysis::modal::modes;
@@ -96,10 +97,11 @@ pub fn run(a: LinearizeArgs) -> Result<(), CliError> {
         } else {
             println!(
                 "  max Re(λ) = {maxre:.6e} 1/s: {}",
-                if maxre < 0.0 {
-                    "asymptotically stable"
-                } else {
-                    "NOT stable"
+                match Stability::of(md.max_relative_real()) {
+                    Stability::Asymptotic => "asymptotically stable",
+                    Stability::Marginal =>
+                        "marginally stable (eigenvalues on the imaginary axis within round-off)",
+                    Stability::Unstable => "NOT stable",
                 }
             );
         }

@@ -7,7 +7,9 @@ use std::path::PathBuf;
 use super::linearize::parse_overrides;
 use super::simulate::write_atomically;
 use super::CliError;
-use crate::analysis::tmm::{from_flexible_rotor, Boundary, TmmMode, WhirlDirection};
+use crate::analysis::tmm::{
+    finite_element_modes, from_flexible_rotor, Boundary, TmmMode, WhirlDirection,
+};
 use crate::model::load_file;
 
 #[derive(clap::Args, Debug)]
@@ -35,6 +37,10 @@ pub struct TmmArgs {
     /// CSV file for the mode shapes (axial position, displacement of each mode).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// CSV file for the finite-element mode shapes at rest (at the element nodes, the
+    /// same columns and normalisation as `--out`: largest displacement +1).
+    #[arg(long)]
+    pub fe_out: Option<PathBuf>,
 }
 
 const RPM: f64 = std::f64::consts::PI / 30.0;
@@ -102,11 +108,11 @@ pub fn run(a: TmmArgs) -> Result<(), CliError> {
     } else {
         forward.clone()
     };
-    let (fe, _) = plane.modes().ok_or_else(|| {
+    let rigid = if a.supported { 0 } else { 2 };
+    let fe_modes = finite_element_modes(&plane, rigid, a.modes).ok_or_else(|| {
         CliError::Model("the rotor's mass matrix is not positive definite".into())
     })?;
-    let rigid = if a.supported { 0 } else { 2 };
-    let fe: Vec<f64> = fe.into_iter().skip(rigid).collect();
+    let fe: Vec<f64> = fe_modes.iter().map(|m| m.omega).collect();
     let ends = if a.supported {
         "pinned ends"
     } else {
@@ -146,6 +152,14 @@ pub fn run(a: TmmArgs) -> Result<(), CliError> {
         write_atomically(path, |w| shapes_csv(w, &shown)).map_err(CliError::Model)?;
         println!(
             "  forward mode shapes (largest displacement 1) written to {}",
+            path.display()
+        );
+    }
+    if let Some(path) = &a.fe_out {
+        let shown: Vec<&TmmMode> = fe_modes.iter().collect();
+        write_atomically(path, |w| shapes_csv(w, &shown)).map_err(CliError::Model)?;
+        println!(
+            "  finite-element mode shapes at rest (largest displacement 1) written to {}",
             path.display()
         );
     }

@@ -543,6 +543,22 @@ fn element_value(v: &Value, k: usize, n: usize, each: bool, kind: Option<ParamKi
     }
 }
 
+/// `PlmRotor` → `plm_rotor`, `AmbRig2` → `amb_rig2`.
+fn snake_case(name: &str) -> String {
+    let mut out = String::new();
+    for (k, c) in name.chars().enumerate() {
+        if c.is_ascii_uppercase() {
+            if k > 0 {
+                out.push('_');
+            }
+            out.push(c.to_ascii_lowercase());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
 impl Elaborator<'_> {
     fn err(&mut self, span: Span, msg: impl Into<String>, help: Option<String>) {
         let d = self.sm.diag(span, msg, help);
@@ -555,7 +571,9 @@ impl Elaborator<'_> {
         }
     }
 
-    /// Finds a model by name: already loaded, else `<name>.mo` in the search directory.
+    /// Finds a model by name: already loaded, else `<name>.mo` in the search directory,
+    /// else the file named in snake case (`PlmRotor` in `plm_rotor.mo`, the models
+    /// directory's convention).
     fn find_model(&mut self, name: &str) -> Option<Rc<ModelDef>> {
         if let Some(m) = self.models.get(name) {
             return Some(m.clone());
@@ -564,9 +582,11 @@ impl Elaborator<'_> {
             return None;
         }
         let dir = self.search_dir.clone()?;
-        let path = dir.join(format!("{name}.mo"));
-        let text = std::fs::read_to_string(&path).ok();
-        let Some(text) = text else {
+        let found = [format!("{name}.mo"), format!("{}.mo", snake_case(name))]
+            .into_iter()
+            .map(|file| dir.join(file))
+            .find_map(|path| std::fs::read_to_string(&path).ok().map(|t| (path, t)));
+        let Some((path, text)) = found else {
             self.missing.insert(name.to_string());
             return None;
         };

@@ -503,3 +503,10 @@ end M;
         "{m:#?}"
     );
 }
+
+#[test]
+fn sub_models_are_found_in_snake_case_files() {
+    assert_eq!(snake_case("PlmRotor"), "plm_rotor");
+    assert_eq!(snake_case("AmbRig2"), "amb_rig2");
+    assert_eq!(snake_case("stage"), "stage");
+}
