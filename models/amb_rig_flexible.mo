@@ -20,8 +20,8 @@
 // STABILITY. With the rotor undamped (beta = 0, the thesis' assumption) the loop is
 // unstable at every speed from 0 to 50,000 rpm in the second bending mode (1.36 kHz at
 // rest, whirling 1.22 kHz backward / 1.51 kHz forward at 50,000 rpm; damping ratio
-// -0.2 ... -0.35 %; so are modes far above the controller's bandwidth, near 19 kHz,
-// feebly): the sensors and bearings see it with the same sign at both ends,
+// -0.2 ... -0.35 %; so, feebly, is a mode far above the controller's bandwidth, near
+// 19 kHz in the reduced basis): the sensors and bearings see it with the same sign at both ends,
 // and above about 1.2 kHz the controller chain lags the displacement (PD roll-off, sensor,
 // amplifier and lead together: about -8 deg at 1.36 kHz), so its force feeds the mode
 // energy. Fixed notches do not cure it (tried: centre 0.9 ... 1.36 kHz, Q 1 ... 5, full
@@ -34,8 +34,9 @@
 // stable, 5e-7 s not). tests/plm_rotor.rs checks both.
 //
 // nModes = 8 (default) keeps the lowest 8 free-free modes per plane (the two rigid-body
-// modes and six bending modes, the highest above 20 kHz) plus a static-correction shape
-// per bearing and balance plane; nModes = 0 keeps every finite-element mode.
+// modes and six bending modes, up to 5.4 kHz) plus a static-correction shape per bearing
+// and balance plane; nModes = 0 keeps every finite-element mode (669 states instead of
+// 77; the critical speeds agree within 0.1 %).
 model AmbRigFlexible "Preuss PLM rig with the flexible PLM rotor (Timoshenko finite elements, models/plm_rotor.mo) in the magnetic-bearing loop of amb_rig.mo: same bearings, sensors, amplifiers, MIMO PD + lead controller and gains"
 
   // ---- operating point -------------------------------------------------------------

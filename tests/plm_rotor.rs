@@ -302,8 +302,8 @@ fn undamped_flexible_rig_is_unstable_in_its_second_bending_mode() {
         .filter(|t| t.lambda[0].re > 0.0 && t.lambda[0].im > 0.0)
         .map(|t| t.lambda[0].im)
         .collect();
-    // The second bending mode is among them (so are modes far above the controller's
-    // bandwidth, e.g. near 19 kHz), the first is not.
+    // The second bending mode is among them (so, feebly, is a mode of the reduced basis
+    // far above the controller's bandwidth, near 19 kHz), the first is not.
     assert!(
         unstable.iter().any(|w| (w - fe[1]).abs() < 0.03 * fe[1]),
         "unstable modes at {unstable:?} rad/s, second bending {} rad/s",
