@@ -81,7 +81,7 @@ model PlmRotor "Preuss (2004) PLM flywheel rotor, reconstructed from thesis chs.
   // ---- derived stations (m) -------------------------------------------------------------
   parameter Real xSensorB = xCg - LsB "sensor B";
   parameter Real xJournalB = xSensorB - sensorToJournal - lJournal "inboard start of the motor-end pieces: catcher journal B";
-  parameter Real x0 = xJournalB - lSpacer - lMagnet "motor end (must be 0: the stations above fix it)";
+  parameter Real x0 = xJournalB - lSpacer - lMagnet "motor end as the stations place it: 0 with the defaults; the shaft table starts at X = 0, so changing lMagnet, lSpacer, lJournal or sensorToJournal alone shifts the motor-end pieces against the stations";
   parameter Real xBearingB = xCg - LmB "bearing B (lamination centre)";
   parameter Real xBearingA = xCg + LmA "bearing A (lamination centre)";
   parameter Real xSensorA = xCg + LsA "sensor A";
