@@ -418,3 +418,21 @@ fn parameter_outside_its_declared_range_is_located_and_names_the_range() {
     // The failed instance stands in with its default: its connections cause no more.
     assert_eq!(headlines(&e).len(), 1, "{e}");
 }
+
+/// `spindle blocks | head -1` used to panic in `println!` once the reader closed the pipe.
+/// The reading end is closed before the process starts, so its first write meets EPIPE.
+#[test]
+fn closed_stdout_pipe_ends_quietly_not_with_a_panic() {
+    use std::process::{Command, Stdio};
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = Command::new(env!("CARGO_BIN_EXE_spindle"))
+        .args(["blocks"])
+        .stdout(Stdio::from(writer))
+        .stderr(Stdio::piped())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert_ne!(out.status.code(), Some(101), "{err}");
+}
