@@ -6,10 +6,15 @@
 //! - every signal is an SI scalar; a vector port of size k is k scalar slots;
 //! - an input slot has exactly one driver; an output slot may fan out;
 //! - unconnected inputs take their declared default, or are an error;
-//! - outputs are evaluated in feedthrough order; algebraic loops (strongly connected
-//!   components of the feedthrough graph) are torn: the torn input slots become
-//!   algebraic unknowns of the DAE (mass-matrix row 0, residual `z − value`), solved by
-//!   the integrator's Newton iteration, never rejected;
+//! - outputs are evaluated in feedthrough order *element by element*: the feedthrough
+//!   graph's nodes are output elements, with an edge from an output element to every
+//!   output element of another block that depends directly ([`Feedthrough`]) on the
+//!   input it drives. A block whose outputs cannot all be computed at once (a body
+//!   whose positions feed a force element whose force feeds the body's acceleration) is
+//!   evaluated in several stages, each keeping the outputs that are final there;
+//! - algebraic loops (strongly connected components of that element graph) are torn:
+//!   the torn input slots become algebraic unknowns of the DAE (mass-matrix row 0,
+//!   residual `z − value`), solved by the integrator's Newton iteration, never rejected;
 //! - the DAE unknowns are `[block states in block order…, tear variables…]`;
 //! - top-level inputs are externally set values (FMU inputs); top-level outputs are
 //!   sinks reading one signal each.
@@ -1288,6 +1293,13 @@ struct Plan {
     n_states: usize,
     n_in: usize,
     blocks: Vec<BlockPlan>,
+    /// Evaluation schedule of the block outputs (see [`ElementGraph::schedule`]).
+    stages: Vec<Stage>,
+    /// Output elements each stage finalises (block-local; `Stage::outs` ranges).
+    stage_outs: Vec<usize>,
+    /// Stage that finalises each block output slot (`slot − n_in`).
+    out_stage: Vec<usize>,
+    /// Blocks in the order of their last evaluation.
     order: Vec<usize>,
     sig_len: usize,
     u_from: Vec<usize>,
@@ -1304,6 +1316,8 @@ struct Plan {
     outputs_info: Vec<VariableInfo>,
     unknown_names: Vec<String>,
     loops: Vec<Vec<String>>,
+    /// The output elements of each loop, by name.
+    loop_signals: Vec<Vec<String>>,
     sparsity: SparsityPattern,
     x_start: Vec<f64>,
     /// Whether every block provides an analytic Jacobian (probed at build).
@@ -1319,6 +1333,8 @@ struct Scratch {
     u: Vec<f64>,
     /// ∂slot/∂unknown values aligned with `Plan::dep_cols`.
     dval: Vec<f64>,
+    /// Outputs of a block evaluated in several stages (the largest such block).
+    ybuf: Vec<f64>,
     /// One per block instance.
     coll: Vec<Collector>,
 }
@@ -1559,67 +1575,263 @@ impl Assembly {
 /// Per block, a list of index pairs.
 type PairLists = Vec<Vec<(usize, usize)>>;
 
-/// Each block's feedthrough pairs (output, input), and the block-level edges
-/// `a → (b, flat input of b)` for every feedthrough input.
-fn feedthrough_graph(
-    asm: &Assembly,
-    blocks: &[BlockPlan],
-    u_driver: &[Option<Src>],
-) -> (PairLists, PairLists) {
-    let ft_pairs: Vec<Vec<(usize, usize)>> = asm
-        .instances
+/// One evaluation of a block's outputs in the evaluation schedule: the block, and the
+/// output elements (flat, block-local) that this evaluation finalises.
+#[derive(Clone, Debug)]
+struct Stage {
+    block: usize,
+    outs: std::ops::Range<usize>,
+    /// The block is evaluated in this stage only: it writes its outputs in place.
+    whole: bool,
+    /// The block's first stage (where its Jacobian is taken).
+    first: bool,
+}
+
+/// The feedthrough graph on output elements: node `g` is block output slot `n_in + g`;
+/// an edge `g → h` (through flat input `k`) means that output `h` depends directly on
+/// input `k`, which `g` drives.
+struct ElementGraph {
+    /// First node of each block (its output `o` is node `node0[j] + o`).
+    node0: Vec<usize>,
+    /// Owning block of every node.
+    owner: Vec<usize>,
+    /// Edges out of each node, `(target node, flat input)`: `adj[off[g]..off[g + 1]]`.
+    off: Vec<usize>,
+    adj: Vec<(usize, usize)>,
+}
+
+impl ElementGraph {
+    fn new(blocks: &[BlockPlan], ft_pairs: &PairLists, u_driver: &[Option<Src>]) -> Self {
+        let mut node0 = Vec::with_capacity(blocks.len());
+        let mut owner = Vec::new();
+        for (j, bp) in blocks.iter().enumerate() {
+            node0.push(owner.len());
+            owner.extend(std::iter::repeat_n(j, bp.ny));
+        }
+        let mut edges: Vec<(usize, usize, usize)> = Vec::new();
+        for (j, bp) in blocks.iter().enumerate() {
+            for &(o, i) in &ft_pairs[j] {
+                let k = bp.u_off + i;
+                if let Some(Src::Out(a, e)) = u_driver[k] {
+                    edges.push((node0[a] + e, node0[j] + o, k));
+                }
+            }
+        }
+        edges.sort_unstable();
+        edges.dedup();
+        let n = owner.len();
+        let mut off = vec![0usize; n + 1];
+        for &(g, _, _) in &edges {
+            off[g + 1] += 1;
+        }
+        for g in 0..n {
+            off[g + 1] += off[g];
+        }
+        let adj = edges.into_iter().map(|(_, h, k)| (h, k)).collect();
+        ElementGraph {
+            node0,
+            owner,
+            off,
+            adj,
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.owner.len()
+    }
+
+    fn edges(&self, g: usize) -> &[(usize, usize)] {
+        &self.adj[self.off[g]..self.off[g + 1]]
+    }
+
+    /// Depth-first search in node order: the back edges' inputs are the ones to tear
+    /// (without them the graph has no cycle).
+    fn back_edge_inputs(&self) -> Vec<usize> {
+        let n = self.len();
+        let mut state = vec![0u8; n];
+        let mut torn = Vec::new();
+        for root in 0..n {
+            if state[root] != 0 {
+                continue;
+            }
+            let mut stack = vec![(root, 0usize)];
+            state[root] = 1;
+            while let Some(&mut (v, ref mut ei)) = stack.last_mut() {
+                if let Some(&(w, k)) = self.edges(v).get(*ei) {
+                    *ei += 1;
+                    match state[w] {
+                        0 => {
+                            state[w] = 1;
+                            stack.push((w, 0));
+                        }
+                        1 => torn.push(k),
+                        _ => {}
+                    }
+                } else {
+                    state[v] = 2;
+                    stack.pop();
+                }
+            }
+        }
+        torn.sort_unstable();
+        torn.dedup();
+        torn
+    }
+
+    /// Strongly connected components with a cycle (more than one node, or a self
+    /// edge), each as its sorted nodes (Tarjan, iterative).
+    fn cycles(&self) -> Vec<Vec<usize>> {
+        let n = self.len();
+        let (mut index, mut low) = (vec![usize::MAX; n], vec![0usize; n]);
+        let mut on_stack = vec![false; n];
+        let (mut stack, mut out) = (Vec::new(), Vec::new());
+        let mut next = 0;
+        for root in 0..n {
+            if index[root] != usize::MAX {
+                continue;
+            }
+            let mut call = vec![(root, 0usize)];
+            index[root] = next;
+            low[root] = next;
+            next += 1;
+            stack.push(root);
+            on_stack[root] = true;
+            while let Some(&mut (v, ref mut ei)) = call.last_mut() {
+                if let Some(&(w, _)) = self.edges(v).get(*ei) {
+                    *ei += 1;
+                    if index[w] == usize::MAX {
+                        index[w] = next;
+                        low[w] = next;
+                        next += 1;
+                        stack.push(w);
+                        on_stack[w] = true;
+                        call.push((w, 0));
+                    } else if on_stack[w] {
+                        low[v] = low[v].min(index[w]);
+                    }
+                    continue;
+                }
+                call.pop();
+                if let Some(&(u, _)) = call.last() {
+                    low[u] = low[u].min(low[v]);
+                }
+                if low[v] == index[v] {
+                    let mut comp = Vec::new();
+                    while let Some(w) = stack.pop() {
+                        on_stack[w] = false;
+                        comp.push(w);
+                        if w == v {
+                            break;
+                        }
+                    }
+                    let self_edge = self.edges(v).iter().any(|&(w, _)| w == v);
+                    if comp.len() > 1 || self_edge {
+                        comp.sort_unstable();
+                        out.push(comp);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
+    }
+
+    /// The evaluation schedule once the inputs `torn` read tear variables: blocks are
+    /// evaluated as soon as all their (remaining) outputs can be finalised; when none
+    /// can, the first block with some finalisable outputs is evaluated for those, and
+    /// again later for the rest. Returns the stages and the output elements they
+    /// finalise (block-local indices, `Stage::outs` ranges into it).
+    fn schedule(&self, blocks: &[BlockPlan], torn: &[usize]) -> (Vec<Stage>, Vec<usize>) {
+        let n = self.len();
+        let nb = blocks.len();
+        let mut pending = vec![0usize; n];
+        for g in 0..n {
+            for &(h, k) in self.edges(g) {
+                if torn.binary_search(&k).is_err() {
+                    pending[h] += 1;
+                }
+            }
+        }
+        let mut ready: Vec<Vec<usize>> = vec![Vec::new(); nb];
+        let mut remaining: Vec<usize> = blocks.iter().map(|bp| bp.ny).collect();
+        for g in (0..n).filter(|&g| pending[g] == 0) {
+            ready[self.owner[g]].push(g - self.node0[self.owner[g]]);
+        }
+        let mut full: std::collections::VecDeque<usize> = (0..nb)
+            .filter(|&j| ready[j].len() == remaining[j])
+            .collect();
+        let mut stages: Vec<Stage> = Vec::new();
+        let mut outs: Vec<usize> = Vec::new();
+        let mut evaluated = vec![false; nb];
+        let mut fin = vec![false; n];
+        let mut done = 0;
+        while done < nb {
+            let j = match full.pop_front() {
+                Some(j) => j,
+                None => match (0..nb).find(|&j| remaining[j] > 0 && !ready[j].is_empty()) {
+                    Some(j) => j,
+                    // unreachable once the back edges are torn; keep every block evaluated
+                    None => match (0..nb).find(|&j| remaining[j] > 0) {
+                        Some(j) => {
+                            ready[j] = (0..blocks[j].ny)
+                                .filter(|&o| !fin[self.node0[j] + o])
+                                .collect();
+                            j
+                        }
+                        None => break,
+                    },
+                },
+            };
+            let mut now = std::mem::take(&mut ready[j]);
+            now.sort_unstable();
+            let start = outs.len();
+            outs.extend(&now);
+            remaining[j] -= now.len();
+            stages.push(Stage {
+                block: j,
+                outs: start..outs.len(),
+                whole: false,
+                first: !evaluated[j],
+            });
+            evaluated[j] = true;
+            if remaining[j] == 0 {
+                done += 1;
+            }
+            for o in now {
+                fin[self.node0[j] + o] = true;
+                for &(h, k) in self.edges(self.node0[j] + o) {
+                    if torn.binary_search(&k).is_ok() {
+                        continue;
+                    }
+                    pending[h] -= 1;
+                    if pending[h] == 0 {
+                        let b = self.owner[h];
+                        ready[b].push(h - self.node0[b]);
+                        if ready[b].len() == remaining[b] {
+                            full.push_back(b);
+                        }
+                    }
+                }
+            }
+        }
+        let mut count = vec![0usize; nb];
+        for s in &stages {
+            count[s.block] += 1;
+        }
+        for s in &mut stages {
+            s.whole = count[s.block] == 1;
+        }
+        (stages, outs)
+    }
+}
+
+/// Each block's feedthrough pairs (output, input).
+fn block_feedthrough(asm: &Assembly, blocks: &[BlockPlan]) -> PairLists {
+    asm.instances
         .iter()
         .zip(blocks)
         .map(|(inst, bp)| feedthrough_pairs(&inst.block.feedthrough(), bp.ny, bp.nu))
-        .collect();
-    let mut adj: Vec<Vec<(usize, usize)>> = vec![Vec::new(); blocks.len()];
-    for (j, bp) in blocks.iter().enumerate() {
-        let mut is_ft = vec![false; bp.nu];
-        for &(_, i) in &ft_pairs[j] {
-            is_ft[i] = true;
-        }
-        for (i, ft) in is_ft.iter().enumerate() {
-            if let (true, Some(Src::Out(a, _))) = (ft, u_driver[bp.u_off + i]) {
-                adj[a].push((j, bp.u_off + i));
-            }
-        }
-    }
-    (ft_pairs, adj)
-}
-
-/// Depth-first search of the feedthrough graph: the reverse postorder is the
-/// evaluation order, the back edges (flat input indices) are torn.
-fn evaluation_order(adj: &[Vec<(usize, usize)>]) -> (Vec<usize>, Vec<usize>) {
-    let nb = adj.len();
-    let mut state = vec![0u8; nb];
-    let mut post = Vec::with_capacity(nb);
-    let mut torn: Vec<usize> = Vec::new();
-    for root in 0..nb {
-        if state[root] != 0 {
-            continue;
-        }
-        let mut stack = vec![(root, 0usize)];
-        state[root] = 1;
-        while let Some(&mut (v, ref mut ei)) = stack.last_mut() {
-            if *ei < adj[v].len() {
-                let (w, k) = adj[v][*ei];
-                *ei += 1;
-                match state[w] {
-                    0 => {
-                        state[w] = 1;
-                        stack.push((w, 0));
-                    }
-                    1 => torn.push(k),
-                    _ => {}
-                }
-            } else {
-                state[v] = 2;
-                post.push(v);
-                stack.pop();
-            }
-        }
-    }
-    (post.iter().rev().copied().collect(), torn)
+        .collect()
 }
 
 /// One tear variable per torn driver slot; the torn inputs read it instead. Returns
@@ -1639,55 +1851,6 @@ fn tear_variables(mut torn: Vec<usize>, u_from: &mut [usize], tear_slot0: usize)
     tear_src
 }
 
-/// Algebraic loops: the strongly connected components of the feedthrough graph
-/// (Kosaraju, on the evaluation order) with more than one block or a self-loop.
-fn algebraic_loops(
-    asm: &Assembly,
-    adj: &[Vec<(usize, usize)>],
-    order: &[usize],
-) -> Vec<Vec<String>> {
-    let nb = adj.len();
-    let mut radj: Vec<Vec<usize>> = vec![Vec::new(); nb];
-    let mut self_loop = vec![false; nb];
-    for (a, es) in adj.iter().enumerate() {
-        for &(b, _) in es {
-            radj[b].push(a);
-            if a == b {
-                self_loop[a] = true;
-            }
-        }
-    }
-    let mut comp = vec![usize::MAX; nb];
-    let mut loops = Vec::new();
-    for &r in order {
-        if comp[r] != usize::MAX {
-            continue;
-        }
-        let mut members = vec![];
-        let mut st = vec![r];
-        comp[r] = r;
-        while let Some(v) = st.pop() {
-            members.push(v);
-            for &w in &radj[v] {
-                if comp[w] == usize::MAX {
-                    comp[w] = r;
-                    st.push(w);
-                }
-            }
-        }
-        if members.len() > 1 || self_loop[r] {
-            members.sort_unstable();
-            loops.push(
-                members
-                    .iter()
-                    .map(|&m| asm.instances[m].name.clone())
-                    .collect(),
-            );
-        }
-    }
-    loops
-}
-
 /// Names, units and descriptions of every variable and unknown.
 struct Names {
     variables: Vec<VariableInfo>,
@@ -1696,6 +1859,8 @@ struct Names {
     x_start: Vec<f64>,
     inputs_info: Vec<VariableInfo>,
     outputs_info: Vec<VariableInfo>,
+    /// The name of every signal slot (empty for defaults and tears).
+    slot_names: Vec<String>,
 }
 
 fn element_name(base: &str, size: usize, e: usize) -> String {
@@ -1721,6 +1886,7 @@ impl Names {
             x_start: Vec::with_capacity(layout.n_states + tear_src.len()),
             inputs_info: Vec::new(),
             outputs_info: Vec::new(),
+            slot_names: Vec::new(),
         };
         for (inst, bp) in asm.instances.iter().zip(&layout.blocks) {
             for (k, s) in inst.block.states().iter().enumerate() {
@@ -1776,6 +1942,7 @@ impl Names {
             n.unknown_names.push(slot_names[s].clone());
             n.x_start.push(0.0);
         }
+        n.slot_names = slot_names;
         n
     }
 
@@ -1797,8 +1964,10 @@ impl Plan {
     fn new(asm: &Assembly) -> Result<Plan, Vec<AssemblyError>> {
         let layout = Layout::new(asm);
         let wiring = Wiring::new(asm, &layout)?;
-        let (ft_pairs, adj) = feedthrough_graph(asm, &layout.blocks, &wiring.u_driver);
-        let (order, torn) = evaluation_order(&adj);
+        let ft_pairs = block_feedthrough(asm, &layout.blocks);
+        let graph = ElementGraph::new(&layout.blocks, &ft_pairs, &wiring.u_driver);
+        let torn = graph.back_edge_inputs();
+        let (stages, stage_outs) = graph.schedule(&layout.blocks, &torn);
         let Wiring {
             mut u_from,
             consts,
@@ -1809,8 +1978,45 @@ impl Plan {
         let tear_slot0 = next_slot;
         let tear_src = tear_variables(torn, &mut u_from, tear_slot0);
         let sig_len = tear_slot0 + tear_src.len();
-        let loops = algebraic_loops(asm, &adj, &order);
         let names = Names::new(asm, &layout, &top_out_slots, &tear_src, sig_len);
+        let cycles = graph.cycles();
+        let loops = cycles
+            .iter()
+            .map(|c| {
+                let mut members: Vec<usize> = c.iter().map(|&g| graph.owner[g]).collect();
+                members.dedup();
+                members.sort_unstable();
+                members.dedup();
+                members
+                    .iter()
+                    .map(|&m| asm.instances[m].name.clone())
+                    .collect()
+            })
+            .collect();
+        let loop_signals = cycles
+            .iter()
+            .map(|c| {
+                c.iter()
+                    .map(|&g| names.slot_names[layout.n_in + g].clone())
+                    .collect()
+            })
+            .collect();
+        let mut out_stage = vec![usize::MAX; graph.len()];
+        for (k, s) in stages.iter().enumerate() {
+            for &o in &stage_outs[s.outs.clone()] {
+                out_stage[graph.node0[s.block] + o] = k;
+            }
+        }
+        let mut order: Vec<usize> = Vec::with_capacity(layout.blocks.len());
+        let mut last = vec![0usize; layout.blocks.len()];
+        for (k, s) in stages.iter().enumerate() {
+            last[s.block] = k;
+        }
+        for (k, s) in stages.iter().enumerate() {
+            if last[s.block] == k {
+                order.push(s.block);
+            }
+        }
         let Layout {
             n_in,
             blocks,
@@ -1822,6 +2028,9 @@ impl Plan {
             n_states,
             n_in,
             blocks,
+            stages,
+            stage_outs,
+            out_stage,
             order,
             sig_len,
             u_from,
@@ -1836,6 +2045,7 @@ impl Plan {
             outputs_info: names.outputs_info,
             unknown_names: names.unknown_names,
             loops,
+            loop_signals,
             sparsity: SparsityPattern {
                 n: 0,
                 entries: Vec::new(),
@@ -1858,19 +2068,21 @@ impl Plan {
         for t in 0..n_tears {
             dep[self.tear_slot0 + t].insert(n_states + t);
         }
-        for &j in &self.order {
+        for (k, stage) in self.stages.iter().enumerate() {
+            let j = stage.block;
             let bp = &self.blocks[j];
-            let own: BTreeSet<usize> = (bp.x_off..bp.x_off + bp.nx).collect();
-            let mut outs: Vec<BTreeSet<usize>> = vec![own; bp.ny];
-            for &(o, i) in &ft_pairs[j] {
-                let from = &dep[self.u_from[bp.u_off + i]];
-                if !from.is_empty() {
-                    let add: Vec<usize> = from.iter().copied().collect();
-                    outs[o].extend(add);
-                }
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                dep[bp.y_slot + o] = (bp.x_off..bp.x_off + bp.nx).collect();
             }
-            for (o, d) in outs.into_iter().enumerate() {
-                dep[bp.y_slot + o] = d;
+            for &(o, i) in &ft_pairs[j] {
+                if self.out_stage[bp.y_slot + o - self.n_in] != k {
+                    continue;
+                }
+                let from = self.u_from[bp.u_off + i];
+                if !dep[from].is_empty() {
+                    let add: Vec<usize> = dep[from].iter().copied().collect();
+                    dep[bp.y_slot + o].extend(add);
+                }
             }
         }
         let mut entries = Vec::new();
@@ -1918,6 +2130,15 @@ impl Plan {
             sig,
             u: vec![0.0; self.u_from.len()],
             dval: vec![0.0; self.dep_cols.len()],
+            ybuf: vec![
+                0.0;
+                self.stages
+                    .iter()
+                    .filter(|s| !s.whole)
+                    .map(|s| self.blocks[s.block].ny)
+                    .max()
+                    .unwrap_or(0)
+            ],
             coll: (0..self.blocks.len())
                 .map(|_| Collector::default())
                 .collect(),
@@ -1946,17 +2167,28 @@ impl Plan {
         s.sig[..self.n_in].copy_from_slice(inputs);
         let ns = self.n_states;
         s.sig[self.tear_slot0..self.tear_slot0 + self.n_tears()].copy_from_slice(&y[ns..]);
-        for &j in &self.order {
+        for stage in &self.stages {
+            let j = stage.block;
             let bp = &self.blocks[j];
             for k in bp.u_off..bp.u_off + bp.nu {
                 s.u[k] = s.sig[self.u_from[k]];
             }
-            inst[j].block.outputs_eval(
-                t,
+            let (x, u) = (
                 &y[bp.x_off..bp.x_off + bp.nx],
                 &s.u[bp.u_off..bp.u_off + bp.nu],
-                &mut s.sig[bp.y_slot..bp.y_slot + bp.ny],
             );
+            if stage.whole {
+                let out = &mut s.sig[bp.y_slot..bp.y_slot + bp.ny];
+                inst[j].block.outputs_eval(t, x, u, out);
+            } else {
+                // Only the outputs final at this stage are kept: the others may still
+                // depend on inputs computed later.
+                let buf = &mut s.ybuf[..bp.ny];
+                inst[j].block.outputs_eval(t, x, u, buf);
+                for &o in &self.stage_outs[stage.outs.clone()] {
+                    s.sig[bp.y_slot + o] = buf[o];
+                }
+            }
         }
         for (u, &from) in s.u.iter_mut().zip(&self.u_from) {
             *u = s.sig[from];
@@ -1992,30 +2224,36 @@ impl Plan {
             dval[self.dep_off[self.tear_slot0 + k]] = 1.0;
         }
         // pass 1, in evaluation order: sensitivities of every output slot
-        for &j in &self.order {
+        for (k, stage) in self.stages.iter().enumerate() {
+            let j = stage.block;
             let bp = &self.blocks[j];
             let coll = &mut coll[j];
-            coll.clear();
-            if !inst[j].block.jacobian(
-                t,
-                &y[bp.x_off..bp.x_off + bp.nx],
-                &u[bp.u_off..bp.u_off + bp.nu],
-                coll,
-            ) {
-                if bp.nx == 0 && bp.nu == 0 {
-                    continue;
+            if stage.first {
+                coll.clear();
+                if !inst[j].block.jacobian(
+                    t,
+                    &y[bp.x_off..bp.x_off + bp.nx],
+                    &u[bp.u_off..bp.u_off + bp.nu],
+                    coll,
+                ) {
+                    if bp.nx == 0 && bp.nu == 0 {
+                        continue;
+                    }
+                    return false;
                 }
-                return false;
             }
-            let (a, b) = (self.dep_off[bp.y_slot], self.dep_off[bp.y_slot + bp.ny]);
-            dval[a..b].fill(0.0);
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                let slot = bp.y_slot + o;
+                dval[self.dep_off[slot]..self.dep_off[slot + 1]].fill(0.0);
+            }
+            let here = |o: usize| o < bp.ny && self.out_stage[bp.y_slot + o - self.n_in] == k;
             for &(o, st, v) in &coll.dy_dx {
-                if o < bp.ny && st < bp.nx {
+                if here(o) && st < bp.nx {
                     self.add_dep(dval, bp.y_slot + o, bp.x_off + st, v);
                 }
             }
             for &(o, i, v) in &coll.dy_du {
-                if o >= bp.ny || i >= bp.nu || v == 0.0 {
+                if !here(o) || i >= bp.nu || v == 0.0 {
                     continue;
                 }
                 let src = self.u_from[bp.u_off + i];
@@ -2535,6 +2773,20 @@ impl System {
     /// Algebraic loops found at build time, as lists of instance names.
     pub fn algebraic_loops(&self) -> &[Vec<String>] {
         &self.plan.loops
+    }
+
+    /// The output elements that form each algebraic loop of
+    /// [`System::algebraic_loops`] (same order), by variable name: a loop is a cycle of
+    /// output elements each depending directly on the next, so a rotor whose
+    /// acceleration output depends on the bearing force it receives is in no loop when
+    /// the bearing reads only its position and velocity outputs.
+    pub fn algebraic_loop_signals(&self) -> &[Vec<String>] {
+        &self.plan.loop_signals
+    }
+
+    /// Names of the torn signals (the tear variables, trailing unknowns).
+    pub fn torn_signals(&self) -> &[String] {
+        &self.plan.unknown_names[self.plan.n_states..]
     }
 
     /// Applies block event handlers for the fired zero-crossing indices (global

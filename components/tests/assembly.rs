@@ -1029,3 +1029,66 @@ fn tagged_errors_come_back_with_their_tags_and_without_follow_ons() {
     // The assembly does not build with a stand-in in it.
     assert!(asm.build().is_err());
 }
+
+#[test]
+fn element_loop_through_one_output_of_a_body_is_torn_and_named() {
+    // A force proportional to the rotor's own c.g. acceleration, F = k·a with a = F/m,
+    // is a true algebraic loop through one output element of the rotor; its point
+    // positions and the rest stay out of it. Solution: a = F/m with F = k·a ⇒ a = 0 for
+    // k ≠ m, whatever the other forces; with a constant force f0 on a second point,
+    // a = f0/(m − k).
+    let (m, k, f0) = (3.0, 1.0, 4.0);
+    let mut asm = Assembly::new();
+    let rotor = BTreeMap::from([("m".to_string(), ParamValue::Real(m))]);
+    asm.add_from_library("rotor", "Rotors.RigidRotor6", rotor)
+        .unwrap();
+    lib(&mut asm, "gain", "Blocks.Math.Gain", &[("k", k)]);
+    lib(&mut asm, "zero", "Blocks.Sources.Constant", &[("k", 0.0)]);
+    lib(&mut asm, "push", "Blocks.Sources.Constant", &[("k", f0)]);
+    asm.connect(
+        PortRef::element("rotor", "cgAcceleration", 0),
+        PortRef::new("gain", "u"),
+    )
+    .unwrap();
+    asm.connect(
+        PortRef::new("gain", "y"),
+        PortRef::element("rotor", "pointForce", 0),
+    )
+    .unwrap();
+    asm.connect(
+        PortRef::new("push", "y"),
+        PortRef::element("rotor", "pointForce", 3),
+    )
+    .unwrap();
+    for e in [1, 2, 4, 5] {
+        asm.connect(
+            PortRef::new("zero", "y"),
+            PortRef::element("rotor", "pointForce", e),
+        )
+        .unwrap();
+    }
+    let mut sys = asm.build().unwrap();
+    assert_eq!(
+        sys.algebraic_loops(),
+        &[vec!["rotor".to_string(), "gain".to_string()]]
+    );
+    assert_eq!(
+        sys.algebraic_loop_signals(),
+        &[vec![
+            "rotor.cgAcceleration[1]".to_string(),
+            "gain.y".to_string()
+        ]]
+    );
+    assert_eq!(sys.tear_count(), 1);
+    let torn = &sys.torn_signals()[0];
+    assert!(
+        torn == "gain.y" || torn == "rotor.cgAcceleration[1]",
+        "{torn}"
+    );
+    let v = values(&mut sys, 0.0);
+    let expect = f0 / (m - k);
+    assert!(
+        (v["rotor.cgAcceleration[1]"] - expect).abs() < 1e-12 * expect,
+        "{v:?}"
+    );
+}

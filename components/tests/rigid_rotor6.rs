@@ -277,6 +277,23 @@ fn rig(
     frame: PrescribedFrame,
     orientation: [f64; 3],
 ) -> Simulation {
+    let asm = rig_assembly(rotor, radial, axial, frame, orientation);
+    let options = Options {
+        rtol: 1e-9,
+        atol: Tolerance::Scalar(1e-10),
+        ..Options::default()
+    };
+    Simulation::new(asm.build().expect("rig assembles"), 0.0, options).expect("starts")
+}
+
+/// The assembly of [`rig`].
+fn rig_assembly(
+    rotor: &[(&str, ParamValue)],
+    radial: [f64; 4],
+    axial: [f64; 2],
+    frame: PrescribedFrame,
+    orientation: [f64; 3],
+) -> Assembly {
     let mut asm = Assembly::new();
     let mut p = rotor.to_vec();
     p.push(("pointZ", vector(&[-D, D, 0.0])));
@@ -339,15 +356,53 @@ fn rig(
             3,
         );
     }
-    // The bearing forces are algebraic unknowns of the assembled system (the rotor's
-    // c.g. acceleration feeds through from them); an absolute tolerance of 1e-10 sits
-    // above their round-off (1e-11 N where a rotation by π/2 leaves cos(π/2) ≠ 0).
-    let options = Options {
-        rtol: 1e-9,
-        atol: Tolerance::Scalar(1e-10),
-        ..Options::default()
-    };
-    Simulation::new(asm.build().expect("rig assembles"), 0.0, options).expect("starts")
+    asm
+}
+
+#[test]
+fn rotor_on_bearings_is_not_an_algebraic_loop() {
+    // The rotor's c.g. acceleration depends on the bearing forces, the forces on the
+    // rotor's point positions and velocities, which depend on states only: no output
+    // element feeds back, so nothing is torn and the unknowns are the 14 rotor states.
+    let frame = PrescribedFrame::new(&[[0.0, 0.0, -D], [0.0, 0.0, D], [0.0; 3]], 0.0);
+    let asm = rig_assembly(
+        &[("r0", vector(&[1e-3, 0.0, 0.0]))],
+        [1e6, 1e6, 200.0, 200.0],
+        [1e6, 200.0],
+        frame,
+        [0.0; 3],
+    );
+    let sys = asm.build().expect("rig assembles");
+    assert!(
+        sys.algebraic_loops().is_empty(),
+        "{:?}",
+        sys.algebraic_loops()
+    );
+    assert_eq!(sys.tear_count(), 0);
+    assert_eq!(sys.state_count(), 14);
+    // The c.g. acceleration output is the bearing force over the mass at any instant.
+    let mut sim = Simulation::new(
+        sys,
+        0.0,
+        Options {
+            rtol: 1e-10,
+            atol: Tolerance::Scalar(1e-13),
+            ..Options::default()
+        },
+    )
+    .expect("starts");
+    let out = sim.run(0.02, 1e-4, None, None).expect("runs at atol 1e-13");
+    for i in 0..out.time.len() {
+        let force = ["bearingA", "bearingB", "bearingO"]
+            .iter()
+            .map(|b| vector_at(&out, &format!("{b}.force_b"), i))
+            .sum::<Vector3<f64>>();
+        let acc = vector_at(&out, "rotor.cgAcceleration", i);
+        assert!(
+            (acc - force / M).norm() <= 1e-12 * force.norm().max(1.0),
+            "{acc} vs {force}"
+        );
+    }
 }
 
 /// Damped frequency and decay rate of a ringing signal, from its zero crossings: their

@@ -70,10 +70,10 @@
 //! # Feedthrough
 //!
 //! Every output is a function of the states except `cgAcceleration`, which depends
-//! directly on `pointForce`. The Assembly finds algebraic loops block by block, so a
-//! rotor wired to force elements with direct feedthrough (the bearings) forms a loop
-//! there and the bearing forces become algebraic unknowns of the assembled system: give
-//! them an absolute tolerance above their round-off.
+//! directly on `pointForce`. The Assembly orders evaluation by output element, so a
+//! rotor wired to force elements (the bearings, which read only its point positions and
+//! velocities) forms no algebraic loop: the rotor is evaluated once for its motion
+//! outputs and again for its acceleration once the forces are known.
 
 use nalgebra::{Matrix3, Quaternion, Vector3};
 
