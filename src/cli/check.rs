@@ -161,8 +161,24 @@ pub fn report(flat: &crate::lang::FlatModel, system: &spindle_components::System
             "algebraic loops: {} (solved implicitly by the DAE solver)",
             loops.len()
         );
-        for l in loops {
+        let torn = system.torn_signals();
+        for (l, signals) in loops.iter().zip(system.algebraic_loop_signals()) {
             let _ = writeln!(s, "  {}", l.join(" → "));
+            let cut: Vec<&str> = signals
+                .iter()
+                .filter(|n| torn.contains(n))
+                .map(String::as_str)
+                .collect();
+            let _ = writeln!(
+                s,
+                "    through {}; torn at {}",
+                signals.join(", "),
+                if cut.is_empty() {
+                    "an input of the loop".to_string()
+                } else {
+                    cut.join(", ")
+                }
+            );
         }
     }
     s

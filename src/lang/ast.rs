@@ -165,4 +165,6 @@ pub enum ExprKind {
     /// `start : step : stop` (step optional)
     Range(Box<Expr>, Option<Box<Expr>>, Box<Expr>),
     If(Box<Expr>, Box<Expr>, Box<Expr>),
+    /// `{body for var in range}`: an array constructor with an iterator.
+    Comprehension(Box<Expr>, Ident, Box<Expr>),
 }

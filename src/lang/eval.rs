@@ -188,6 +188,33 @@ impl Env for NoEnv {
 
 type EResult = Result<Value, Diagnostic>;
 
+/// An environment with one more name: the iterator of an array constructor, a plain
+/// number that hides a parameter or unit constant of the same name.
+struct Bound<'a> {
+    inner: &'a mut dyn Env,
+    name: &'a str,
+    value: f64,
+}
+
+impl Env for Bound<'_> {
+    fn lookup(
+        &mut self,
+        name: &str,
+        span: Span,
+        sm: &SourceMap,
+    ) -> Result<Option<Value>, Diagnostic> {
+        if name == self.name {
+            return Ok(Some(Value::num(self.value, None)));
+        }
+        self.inner.lookup(name, span, sm)
+    }
+    fn names(&self) -> Vec<String> {
+        let mut n = self.inner.names();
+        n.push(self.name.to_string());
+        n
+    }
+}
+
 fn err(sm: &SourceMap, span: Span, msg: impl Into<String>) -> Diagnostic {
     sm.diag(span, msg, None)
 }
@@ -395,7 +422,7 @@ pub fn range_values(
 const FUNCTIONS: &[&str] = &[
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sinh", "cosh", "tanh", "sqrt", "exp",
     "log", "log10", "abs", "sign", "min", "max", "floor", "ceil", "sum", "size", "zeros", "ones",
-    "fill", "identity",
+    "fill", "identity", "div", "mod", "rem", "integer",
 ];
 
 /// Evaluates `e` in `env`.
@@ -457,6 +484,37 @@ pub fn eval(e: &Expr, env: &mut dyn Env, sm: &SourceMap) -> EResult {
                 v: Val::Vector(vals),
                 dim: add_dims(sm, span, av.dim, bv.dim, "make a range of")?,
             }
+        }
+        ExprKind::Comprehension(body, var, range) => {
+            let values = match eval(range, env, sm)? {
+                Value {
+                    v: Val::Vector(v), ..
+                } => v,
+                Value { v: Val::Num(x), .. } => vec![x],
+                other => {
+                    return Err(err(
+                        sm,
+                        range.span,
+                        format!(
+                            "an array constructor iterates over a range `1:n` or a vector, got {}",
+                            other.shape_name()
+                        ),
+                    ))
+                }
+            };
+            let mut vals = Vec::with_capacity(values.len());
+            for x in values {
+                let mut bound = Bound {
+                    inner: &mut *env,
+                    name: &var.name,
+                    value: x,
+                };
+                vals.push((eval(body, &mut bound, sm)?, body.span));
+            }
+            if vals.is_empty() {
+                return Ok(Value::plain(Val::Vector(Vec::new())));
+            }
+            array_of(sm, span, vals)?
         }
         ExprKind::Array(items) => {
             let vals = items
@@ -767,6 +825,34 @@ fn call(sm: &SourceMap, fspan: Span, name: &str, args: Vec<Value>, arg_exprs: &[
         "log10" => unary(f64::log10, false),
         "abs" => unary(f64::abs, true),
         "floor" => unary(f64::floor, true),
+        "integer" => {
+            let mut v = unary(f64::floor, false)?;
+            v.dim = None;
+            Ok(v)
+        }
+        "div" | "mod" | "rem" => {
+            nargs(2)?;
+            let dim = add_dims(
+                sm,
+                fspan,
+                args[0].dim,
+                args[1].dim,
+                &format!("take `{name}` of"),
+            )?;
+            let (Val::Num(x), Val::Num(y)) = (&args[0].v, &args[1].v) else {
+                return Err(err(sm, fspan, format!("`{name}` needs two numbers")));
+            };
+            if *y == 0.0 {
+                return Err(err(sm, aspan(1), format!("`{name}` by zero")));
+            }
+            // Modelica's definitions: div truncates towards zero, mod takes the sign of
+            // the divisor, rem that of the dividend.
+            Ok(match name {
+                "div" => Value::num((x / y).trunc(), None),
+                "mod" => Value::num(x - (x / y).floor() * y, dim),
+                _ => Value::num(x - (x / y).trunc() * y, dim),
+            })
+        }
         "ceil" => unary(f64::ceil, true),
         "sign" => {
             let mut v = unary(
@@ -1007,6 +1093,49 @@ mod tests {
             Val::Matrix(vec![vec![1.0, 2.0], vec![3.0, 4.0]])
         );
         assert_eq!(ev("1:3").unwrap().v, Val::Vector(vec![1.0, 2.0, 3.0]));
+        assert_eq!(
+            ev("{i^2 for i in 1:4}").unwrap().v,
+            Val::Vector(vec![1.0, 4.0, 9.0, 16.0])
+        );
+        // A grid of positions from one index: row div(k − 1, 3), column mod(k − 1, 3).
+        assert_eq!(
+            ev("{{div(k - 1, 3), mod(k - 1, 3)} for k in 1:5}")
+                .unwrap()
+                .v,
+            Val::Matrix(vec![
+                vec![0.0, 0.0],
+                vec![0.0, 1.0],
+                vec![0.0, 2.0],
+                vec![1.0, 0.0],
+                vec![1.0, 1.0]
+            ])
+        );
+        let v = ev("{2*m*i for i in {1, 3}}").unwrap();
+        assert_eq!(v.v, Val::Vector(vec![2.0, 6.0]));
+        assert_eq!(v.dim, Some(Dimension::LENGTH));
+        // the iterator hides the unit constant `m` inside the constructor only
+        assert_eq!(
+            ev("{m for m in 1:2}").unwrap().v,
+            Val::Vector(vec![1.0, 2.0])
+        );
+        assert_eq!(ev("{1 for i in 1:0}").unwrap().v, Val::Vector(vec![]));
+    }
+
+    #[test]
+    fn integer_division_and_remainders_follow_modelica() {
+        assert_eq!(num("div(7, 2)").0, 3.0);
+        assert_eq!(num("div(-7, 2)").0, -3.0);
+        assert_eq!(num("mod(7, 3)").0, 1.0);
+        assert_eq!(num("mod(-7, 3)").0, 2.0);
+        assert_eq!(num("rem(-7, 3)").0, -1.0);
+        assert_eq!(num("integer(2.7)").0, 2.0);
+        assert_eq!(num("integer(-2.5)").0, -3.0);
+        let (r, d) = num("mod(7*mm, 3*mm)");
+        assert!((r - 0.001).abs() < 1e-15 && d == Some(Dimension::LENGTH));
+        assert_eq!(num("div(7*mm, 2*mm)"), (3.0, None));
+        assert!(ev("mod(1, 0)").unwrap_err().message.contains("by zero"));
+        assert!(ev("div(1*m, 2*s)").is_err());
+        assert!(ev("{i for i in {{1, 2}, {3, 4}}}").is_err());
     }
 
     #[test]

@@ -796,6 +796,32 @@ impl Parser<'_> {
         }
     }
 
+    /// After `{`: a list `a, b, c}` or an iterator `body for i in range}`.
+    fn array_body(&mut self) -> PResult<ExprKind> {
+        if self.peek() == &Tok::RBrace {
+            return self.expr_list(&Tok::RBrace).map(ExprKind::Array);
+        }
+        let first = self.expr()?;
+        if self.eat_kw("for") {
+            let var = self.ident("a loop variable")?;
+            self.expect_kw("in")?;
+            let range = self.expr()?;
+            self.expect(&Tok::RBrace)?;
+            return Ok(ExprKind::Comprehension(
+                Box::new(first),
+                var,
+                Box::new(range),
+            ));
+        }
+        let mut items = vec![first];
+        if self.eat(&Tok::Comma) {
+            items.extend(self.expr_list(&Tok::RBrace)?);
+        } else {
+            self.expect(&Tok::RBrace)?;
+        }
+        Ok(ExprKind::Array(items))
+    }
+
     fn primary(&mut self) -> PResult<Expr> {
         let t = self.peek().clone();
         let start = self.span();
@@ -865,10 +891,10 @@ impl Parser<'_> {
             Tok::LBrace => {
                 self.bump();
                 self.enter()?;
-                let items = self.expr_list(&Tok::RBrace);
+                let kind = self.array_body();
                 self.leave();
                 Expr {
-                    kind: ExprKind::Array(items?),
+                    kind: kind?,
                     span: start.to(self.prev_span()),
                 }
             }
