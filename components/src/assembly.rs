@@ -1322,10 +1322,16 @@ struct Plan {
     x_start: Vec<f64>,
     /// Whether every block provides an analytic Jacobian (probed at build).
     all_analytic: bool,
+    /// Whether the Jacobian is assembled with finite differences of each block without
+    /// an analytic one, taken on that block alone (see [`BLOCK_FD_MIN_ROW`]).
+    block_fd: bool,
     /// Unknowns each signal slot depends on: `dep_cols[dep_off[s]..dep_off[s + 1]]`,
     /// sorted (the structure behind the sparsity pattern and the analytic Jacobian).
     dep_off: Vec<usize>,
     dep_cols: Vec<usize>,
+    /// Whether a block input or a tear variable reads each signal slot (only those need
+    /// their sensitivities in the Jacobian).
+    slot_read: Vec<bool>,
 }
 
 struct Scratch {
@@ -1335,8 +1341,111 @@ struct Scratch {
     dval: Vec<f64>,
     /// Outputs of a block evaluated in several stages (the largest such block).
     ybuf: Vec<f64>,
+    /// Work space of [`block_differences`].
+    fd: FdScratch,
     /// One per block instance.
     coll: Vec<Collector>,
+}
+
+/// A system whose blocks do not all give an analytic Jacobian, and whose densest row of
+/// `∂f/∂y` has more entries than this, gets a Jacobian assembled from finite differences
+/// of each such block alone (its states and inputs perturbed one at a time, the chain
+/// rule through the evaluation order as for analytic blocks). The integrator's coloured
+/// differences of the whole system need at least as many evaluations of every block as
+/// the densest row has entries: a body carrying N rotors couples to all of them, which
+/// makes that cost grow as N². Below this the coloured differences are cheap and kept.
+pub const BLOCK_FD_MIN_ROW: usize = 64;
+
+/// Work vectors of [`block_differences`] (grown on first use, then reused).
+#[derive(Default)]
+struct FdScratch {
+    x: Vec<f64>,
+    u: Vec<f64>,
+    y0: Vec<f64>,
+    y1: Vec<f64>,
+    d0: Vec<f64>,
+    d1: Vec<f64>,
+}
+
+/// One block's partial derivatives by forward differences into `jac`: increments
+/// `√ε·max(|v|, scale)` with the state's nominal magnitude (1 for inputs) as scale;
+/// only non-zero quotients are recorded.
+fn block_differences(
+    b: &dyn Block,
+    t: f64,
+    x: &[f64],
+    u: &[f64],
+    w: &mut FdScratch,
+    jac: &mut Collector,
+) {
+    let (nx, nu, ny) = (x.len(), u.len(), b.outputs().iter().map(|p| p.size).sum());
+    w.x.clear();
+    w.x.extend_from_slice(x);
+    w.u.clear();
+    w.u.extend_from_slice(u);
+    for v in [&mut w.y0, &mut w.y1] {
+        v.clear();
+        v.resize(ny, 0.0);
+    }
+    for v in [&mut w.d0, &mut w.d1] {
+        v.clear();
+        v.resize(nx, 0.0);
+    }
+    b.outputs_eval(t, x, u, &mut w.y0);
+    if nx > 0 {
+        b.derivatives(t, x, u, &mut w.d0);
+    }
+    let srur = f64::EPSILON.sqrt();
+    let states = b.states();
+    for k in 0..nx + nu {
+        let (v, scale) = if k < nx {
+            (x[k], states.get(k).map_or(1.0, |s| s.nominal))
+        } else {
+            (u[k - nx], 1.0)
+        };
+        let h = {
+            let h = srur * v.abs().max(scale);
+            (v + h) - v
+        };
+        if !(h.is_finite() && h > 0.0) {
+            continue;
+        }
+        if k < nx {
+            w.x[k] = v + h;
+        } else {
+            w.u[k - nx] = v + h;
+        }
+        b.outputs_eval(t, &w.x, &w.u, &mut w.y1);
+        if nx > 0 {
+            w.d1.fill(0.0);
+            b.derivatives(t, &w.x, &w.u, &mut w.d1);
+        }
+        if k < nx {
+            w.x[k] = v;
+        } else {
+            w.u[k - nx] = v;
+        }
+        for o in 0..ny {
+            let q = (w.y1[o] - w.y0[o]) / h;
+            if q != 0.0 && q.is_finite() {
+                if k < nx {
+                    jac.dy_dx(o, k, q);
+                } else {
+                    jac.dy_du(o, k - nx, q);
+                }
+            }
+        }
+        for d in 0..nx {
+            let q = (w.d1[d] - w.d0[d]) / h;
+            if q != 0.0 && q.is_finite() {
+                if k < nx {
+                    jac.dx_dx(d, k, q);
+                } else {
+                    jac.dx_du(d, k - nx, q);
+                }
+            }
+        }
+    }
 }
 
 /// Collects one block's Jacobian entries.
@@ -2052,11 +2161,20 @@ impl Plan {
             },
             x_start: names.x_start,
             all_analytic: false,
+            block_fd: false,
+            slot_read: Vec::new(),
             dep_off: Vec::new(),
             dep_cols: Vec::new(),
         };
         plan.structure(&ft_pairs);
         plan.all_analytic = plan.probe_analytic(asm);
+        plan.block_fd = !plan.all_analytic && plan.densest_row() > BLOCK_FD_MIN_ROW;
+        plan.slot_read = vec![false; plan.sig_len];
+        for &s in plan.u_from.iter().chain(&plan.tear_src) {
+            if let Some(r) = plan.slot_read.get_mut(s) {
+                *r = true;
+            }
+        }
         Ok(plan)
     }
 
@@ -2121,6 +2239,15 @@ impl Plan {
         self.tear_src.len()
     }
 
+    /// Entries in the densest row of the sparsity pattern.
+    fn densest_row(&self) -> usize {
+        let mut count = vec![0usize; self.sparsity.n];
+        for &(r, _) in &self.sparsity.entries {
+            count[r] += 1;
+        }
+        count.into_iter().max().unwrap_or(0)
+    }
+
     fn scratch(&self) -> Scratch {
         let mut sig = vec![0.0; self.sig_len];
         for &(s, v) in &self.consts {
@@ -2139,6 +2266,7 @@ impl Plan {
                     .max()
                     .unwrap_or(0)
             ],
+            fd: FdScratch::default(),
             coll: (0..self.blocks.len())
                 .map(|_| Collector::default())
                 .collect(),
@@ -2215,11 +2343,13 @@ impl Plan {
         s: &mut Scratch,
         jac: &mut dyn JacobianSink,
     ) -> bool {
-        if !self.all_analytic {
+        if !self.all_analytic && !self.block_fd {
             return false;
         }
         self.eval(inst, inputs, t, y, s);
-        let Scratch { u, dval, coll, .. } = s;
+        let Scratch {
+            u, dval, coll, fd, ..
+        } = s;
         for k in 0..self.n_tears() {
             dval[self.dep_off[self.tear_slot0 + k]] = 1.0;
         }
@@ -2230,23 +2360,31 @@ impl Plan {
             let coll = &mut coll[j];
             if stage.first {
                 coll.clear();
-                if !inst[j].block.jacobian(
-                    t,
+                let (x, ub) = (
                     &y[bp.x_off..bp.x_off + bp.nx],
                     &u[bp.u_off..bp.u_off + bp.nu],
-                    coll,
-                ) {
+                );
+                if !inst[j].block.jacobian(t, x, ub, coll) {
                     if bp.nx == 0 && bp.nu == 0 {
                         continue;
                     }
-                    return false;
+                    if !self.block_fd {
+                        return false;
+                    }
+                    coll.clear();
+                    block_differences(inst[j].block.as_ref(), t, x, ub, fd, coll);
                 }
             }
             for &o in &self.stage_outs[stage.outs.clone()] {
                 let slot = bp.y_slot + o;
                 dval[self.dep_off[slot]..self.dep_off[slot + 1]].fill(0.0);
             }
-            let here = |o: usize| o < bp.ny && self.out_stage[bp.y_slot + o - self.n_in] == k;
+            // outputs nothing reads (recorded only) need no sensitivities
+            let here = |o: usize| {
+                o < bp.ny
+                    && self.slot_read[bp.y_slot + o]
+                    && self.out_stage[bp.y_slot + o - self.n_in] == k
+            };
             for &(o, st, v) in &coll.dy_dx {
                 if here(o) && st < bp.nx {
                     self.add_dep(dval, bp.y_slot + o, bp.x_off + st, v);
