@@ -25,6 +25,13 @@
 //! the horizontal forces act at the corner point (the roll and pitch centres at the
 //! corners' height).
 //!
+//! **Lumped corner (option (a), the thesis' 7-DOF model).** With `lumped = true` there
+//! is no wheel mass: one spring–damper (`ks`, `cs`: tyre and suspension in series) runs
+//! from the corner to the road, with no states, and the road contact lifts off the same
+//! way: `N = max(0, W − ks·Δ − cs·Δ̇)` with `Δ = zc − z0 − zr`, force on the corner
+//! `N − W` (the static load `W` is then the sprung load of the corner). The wheel
+//! outputs follow the road.
+//!
 //! Default values (the thesis prints none) are those of a light car of 1,160 kg, a
 //! quarter of its 1,000 kg sprung mass on each corner: see the parameter descriptions.
 
@@ -53,6 +60,8 @@ crate::params! {
              Vehicle.Frame's corners at rest: the bottom face, 0.25 m below the mass centre)";
         zw0: Real = 0.0, "m", "initial wheel displacement from static equilibrium";
         vw0: Real = 0.0, "m/s", "initial wheel velocity";
+        lumped: Bool = false, "1", "one spring–damper (ks, cs) from corner to road, no wheel mass \
+             (the thesis' 7-DOF support)" => structural();
     }
 }
 
@@ -82,6 +91,7 @@ pub struct QuarterCar {
     ct: f64,
     load: f64,
     z0: f64,
+    lumped: bool,
 }
 
 impl BlockClass for QuarterCar {
@@ -171,16 +181,7 @@ impl BlockClass for QuarterCar {
                 "W",
                 "power dissipated in the suspension and tyre dampers",
             ))
-            .state(
-                StateSpec::new(
-                    "zw",
-                    "m",
-                    "wheel displacement from static equilibrium",
-                    *p.zw0,
-                )
-                .nominal(1e-2),
-            )
-            .state(StateSpec::new("vw", "m/s", "wheel velocity", *p.vw0).nominal(1e-1))
+            .with_states(wheel_states(p))
             .zero_crossing(
                 "contact",
                 "W + kt·δ + ct·δ̇: the tyre leaves (falling) or touches (rising) the road",
@@ -194,8 +195,26 @@ impl BlockClass for QuarterCar {
             ct: *p.ct,
             load: *p.staticLoad,
             z0: *p.z0,
+            lumped: *p.lumped,
         }))
     }
+}
+
+/// The wheel's two states, none for a lumped corner.
+fn wheel_states(p: &QuarterCarParams) -> Vec<StateSpec> {
+    if *p.lumped {
+        return Vec::new();
+    }
+    vec![
+        StateSpec::new(
+            "zw",
+            "m",
+            "wheel displacement from static equilibrium",
+            *p.zw0,
+        )
+        .nominal(1e-2),
+        StateSpec::new("vw", "m/s", "wheel velocity", *p.vw0).nominal(1e-1),
+    ]
 }
 
 /// Forces of one evaluation.
@@ -217,15 +236,30 @@ impl Forces {
 }
 
 impl QuarterCar {
+    /// The wheel's position and velocity: its states, or the road's for a lumped corner.
+    fn wheel(&self, x: &[f64], u: &[f64]) -> (f64, f64) {
+        if self.lumped {
+            (u[U_ZR], u[U_VR])
+        } else {
+            (x[0], x[1])
+        }
+    }
+
     fn forces(&self, x: &[f64], u: &[f64]) -> Forces {
-        let (zw, vw) = (x[0], x[1]);
+        let (zw, vw) = self.wheel(x, u);
         let extension = u[U_POS + 2] - self.z0 - zw;
         let extension_rate = u[U_VEL + 2] - vw;
         let compression = u[U_ZR] - zw;
         let compression_rate = u[U_VR] - vw;
+        let suspension = self.ks * extension + self.cs * extension_rate;
+        let contact_unclamped = if self.lumped {
+            self.load - suspension
+        } else {
+            self.load + self.kt * compression + self.ct * compression_rate
+        };
         Forces {
-            suspension: self.ks * extension + self.cs * extension_rate,
-            contact_unclamped: self.load + self.kt * compression + self.ct * compression_rate,
+            suspension,
+            contact_unclamped,
             extension,
             extension_rate,
             compression,
@@ -258,22 +292,39 @@ impl Block for QuarterCar {
         let in_contact = f.contact_unclamped > 0.0;
         y[Y_FORCE] = u[U_TYRE];
         y[Y_FORCE + 1] = u[U_TYRE + 1];
-        y[Y_FORCE + 2] = -f.suspension;
+        y[Y_FORCE + 2] = if self.lumped {
+            f.contact() - self.load
+        } else {
+            -f.suspension
+        };
         y[Y_CONTACT] = f.contact();
-        y[Y_WHEEL] = x[0];
-        y[Y_WHEEL + 1] = x[1];
-        y[Y_WHEEL_ACC] = self.wheel_acceleration(&f);
+        let (zw, vw) = self.wheel(x, u);
+        y[Y_WHEEL] = zw;
+        y[Y_WHEEL + 1] = vw;
+        y[Y_WHEEL_ACC] = if self.lumped {
+            0.0
+        } else {
+            self.wheel_acceleration(&f)
+        };
         y[Y_SUSP] = f.extension;
         y[Y_TYRE] = f.compression;
-        let tyre_power = if in_contact {
+        let tyre_power = if in_contact && !self.lumped {
             self.ct * f.compression_rate.powi(2)
         } else {
             0.0
         };
-        y[Y_POWER] = self.cs * f.extension_rate.powi(2) + tyre_power;
+        let suspension_power = if in_contact || !self.lumped {
+            self.cs * f.extension_rate.powi(2)
+        } else {
+            0.0
+        };
+        y[Y_POWER] = suspension_power + tyre_power;
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+        if self.lumped {
+            return;
+        }
         let f = self.forces(x, u);
         dx[0] = x[1];
         dx[1] = self.wheel_acceleration(&f);
@@ -379,7 +430,11 @@ mod tests {
             );
         }
         // Settles back to static equilibrium.
-        assert!(out.last("wheelPosition").abs() < 1e-4, "{}", out.last("wheelPosition"));
+        assert!(
+            out.last("wheelPosition").abs() < 1e-4,
+            "{}",
+            out.last("wheelPosition")
+        );
         assert!((out.last("contactForce") / 2845.0 - 1.0).abs() < 0.01);
     }
 
@@ -397,6 +452,38 @@ mod tests {
         assert!((y[Y_FORCE + 2] + (20e3 * 0.01 + 1500.0 * 0.1)).abs() < 1e-9);
         assert!((y[Y_POWER] - 1500.0 * 0.01).abs() < 1e-12);
         assert_eq!(y[Y_CONTACT], 2845.0);
+    }
+
+    #[test]
+    fn a_lumped_corner_is_one_spring_damper_to_the_road_that_lifts_off() {
+        let b = build(
+            &TYPE,
+            &[
+                ("lumped", crate::params::ParamValue::Bool(true)),
+                real("staticLoad", 2450.0),
+            ],
+        );
+        assert!(b.states().is_empty());
+        let mut u = [0.0; 10];
+        u[U_POS + 2] = -0.25 - 0.02;
+        u[U_VEL + 2] = 0.1;
+        u[U_ZR] = 0.01;
+        let mut y = [0.0; 10];
+        b.outputs_eval(0.0, &[], &u, &mut y);
+        // Compressed by 3 cm, extending at 0.1 m/s.
+        let expect = 20e3 * 0.03 - 1500.0 * 0.1;
+        assert!((y[Y_FORCE + 2] - expect).abs() < 1e-9, "{}", y[Y_FORCE + 2]);
+        assert!((y[Y_CONTACT] - 2450.0 - expect).abs() < 1e-9);
+        // Lifted 20 cm: the corner feels only the lost static load.
+        u[U_POS + 2] = -0.25 + 0.2;
+        b.outputs_eval(0.0, &[], &u, &mut y);
+        assert_eq!(
+            (y[Y_CONTACT], y[Y_FORCE + 2], y[Y_POWER]),
+            (0.0, -2450.0, 0.0)
+        );
+        let mut g = [0.0];
+        b.zero_crossings(0.0, &[], &u, &mut g);
+        assert!(g[0] < 0.0);
     }
 
     #[test]
