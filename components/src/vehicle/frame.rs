@@ -28,6 +28,10 @@
 //! the frame appears there. A fixed degree of freedom must start at rest (a non-zero
 //! initial velocity along it is refused).
 //!
+//! `pointMoment` gives the moment of each attachment-point force about the mass centre,
+//! `(R·s_k) × F_k`: summed over a rotor's bearing points it is the moment the rotor puts
+//! on the frame (the gyroscopic moment in a turn).
+//!
 //! Gravity is off by default, as in the thesis: the frame then moves about its static
 //! equilibrium, the springs' preload balancing its weight.
 
@@ -252,6 +256,12 @@ fn declare(interface: Interface, n: usize, x0: &[f64; N_STATES]) -> Interface {
             "reaction moment holding the fixed rotations",
         ))
         .output(PortSpec::scalar("kineticEnergy", "J", "kinetic energy"))
+        .output(crate::body::per_point(
+            "pointMoment",
+            n,
+            "N.m",
+            "moments of the attachment-point forces about the mass centre",
+        ))
         .with_states(vector_states(
             "r",
             "m",
@@ -286,8 +296,11 @@ impl Block for Frame {
         let n = self.point_count();
         let l = Layout::of(n);
         let rows = (l.acc..l.acc + 3).chain(l.reaction..l.reaction + 6);
+        let moments =
+            (0..3 * n).flat_map(|o| (0..3).map(move |e| (l.energy + 1 + o, 3 * (o / 3) + e)));
         Feedthrough::Pairs(
             rows.flat_map(|o| (0..3 * n + 3).map(move |i| (o, i)))
+                .chain(moments)
                 .collect(),
         )
     }
@@ -321,7 +334,13 @@ impl Block for Frame {
             y[o..o + part.len()].copy_from_slice(part);
             o += part.len();
         }
-        y[Layout::of(n).energy] = energy;
+        let l = Layout::of(n);
+        y[l.energy] = energy;
+        for (k, p) in self.points.iter().enumerate() {
+            let f = Vector3::from_column_slice(&u[3 * k..3 * k + 3]);
+            let m = (rot * p).cross(&f);
+            y[l.energy + 1 + 3 * k..l.energy + 4 + 3 * k].copy_from_slice(m.as_slice());
+        }
     }
 
     fn derivatives(&self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
@@ -373,6 +392,8 @@ mod tests {
         assert!((y[l.reaction + 5] + 7.0).abs() < 1e-12);
         assert!(y[l.reaction + 3].abs() < 1e-12);
         assert!((y[l.energy] - 0.5 * ixx * 0.04).abs() < 1e-12);
+        // No point forces, no point moments.
+        assert!(y[l.energy + 1..l.energy + 13].iter().all(|&m| m == 0.0));
         check_feedthrough(b.as_ref(), 0.0, &x, &u);
     }
 
@@ -392,6 +413,12 @@ mod tests {
         // The off-centre vertical force rolls (y = 0.75) and pitches (x = 1.25) it.
         let ny = y.len() - N_STATES;
         assert!(y[ny + X_W] > 0.0 && y[ny + X_W + 1] < 0.0);
+        // Its moment about the mass centre: (1.25, 0.75, −0.25) × (100, 0, 40).
+        let m = &y[l.energy + 1..l.energy + 4];
+        let expect = [0.75 * 40.0, -0.25 * 100.0 - 1.25 * 40.0, -0.75 * 100.0];
+        for i in 0..3 {
+            assert!((m[i] - expect[i]).abs() < 1e-12, "{m:?}");
+        }
     }
 
     #[test]
