@@ -1,0 +1,104 @@
+//! `models/flywheel_vehicle.mo`: the Ntb-5 rotor in its bearings in a vehicle frame on
+//! the three supports (7, 11, 15 DOF), on an ISO 8608 class-C road at 20 m/s.
+
+use std::path::Path;
+
+use spindle::model::{load_file, Override};
+use spindle_components::{solver_options, Simulation, TimeSeries};
+
+const IP: f64 = 0.02026;
+
+fn run(overrides: &[(&str, &str)], stop: f64, interval: f64) -> TimeSeries {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/flywheel_vehicle.mo");
+    let ov: Vec<Override> = overrides
+        .iter()
+        .map(|(n, e)| Override {
+            name: n.to_string(),
+            expr: e.to_string(),
+        })
+        .collect();
+    let m = load_file(&path, &ov).unwrap_or_else(|d| panic!("{d}"));
+    let options = solver_options(&m.system, m.experiment.tolerance);
+    let mut sim = Simulation::new(m.system, 0.0, options).expect("starts");
+    sim.record_event_samples(false);
+    sim.run(stop, interval, None, None).expect("runs")
+}
+
+fn vector_at(out: &TimeSeries, prefix: &str, i: usize) -> [f64; 3] {
+    [0, 1, 2].map(|e| out.column(&format!("{prefix}[{}]", e + 1)).unwrap()[i])
+}
+
+fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+#[test]
+fn every_frame_model_rides_the_class_c_road_at_60000_rpm() {
+    for model in ["7", "11", "15"] {
+        let out = run(&[("frameModel", model)], 0.05, 1e-3);
+        let energy = out.column("kineticEnergy").unwrap();
+        // 400 kJ at 60,000 rpm; in 50 ms the dampers drain and the frame's motion (the
+        // rotor's translation) moves it by far less than a joule.
+        assert!((energy[0] / 400e3 - 1.0).abs() < 1e-3, "{}", energy[0]);
+        let drop = energy[0] - energy[energy.len() - 1];
+        assert!(drop.abs() < 1.0, "frameModel {model}: {drop} J");
+        for name in ["frameMoment[2]", "rotorAcceleration[1]", "contactForce[1]"] {
+            assert!(out.column(name).unwrap().iter().all(|v| v.is_finite()));
+        }
+        // The road moves the frame: the contact forces vary about the static load.
+        let contact = out.column("contactForce[1]").unwrap();
+        let spread = contact.iter().cloned().fold(f64::MIN, f64::max)
+            - contact.iter().cloned().fold(f64::MAX, f64::min);
+        assert!(
+            spread > 1.0,
+            "frameModel {model}: contact force spread {spread} N"
+        );
+        assert!(contact.iter().all(|&f| f >= 0.0));
+    }
+}
+
+#[test]
+fn steady_turn_puts_the_gyroscopic_moment_on_the_frame() {
+    // Option (c), spin axis longitudinal, 2° of front steer at 20 m/s on a nearly flat
+    // road (class A, wavelengths above 80 m only): once the yaw rate has settled, the
+    // bearings turn the rotor's angular momentum with the frame and the frame carries
+    // M = Ip·Ω·(e × w) (e the spin axis).
+    let out = run(
+        &[
+            ("frameModel", "15"),
+            ("rotorAxis", "1"),
+            ("spinSpeed", "6000*rpm"),
+            ("steer", "2*deg"),
+            ("roadClass", "1"),
+            ("road.nMax", "0.0125"),
+        ],
+        1.2,
+        1e-3,
+    );
+    let spin = out.column("spin").unwrap();
+    let (mut along, mut expect, mut samples) = (0.0, 0.0, 0);
+    for i in (0..out.time.len()).filter(|&i| out.time[i] >= 0.7) {
+        // The spin axis in ground: the third column of the rotor's R (row-major).
+        let axis = [1, 2, 3].map(|row| out.column(&format!("rotor.R[{}]", 3 * row)).unwrap()[i]);
+        let w = vector_at(&out, "frameAngularVelocity", i);
+        let gyro = cross(axis, w).map(|c| IP * spin[i] * c);
+        let size = dot(gyro, gyro).sqrt();
+        along += dot(vector_at(&out, "frameMoment", i), gyro) / size;
+        expect += size;
+        samples += 1;
+    }
+    let yaw_rate = vector_at(&out, "frameAngularVelocity", out.time.len() - 1)[2];
+    assert!(yaw_rate > 0.1, "the car turns left: {yaw_rate} rad/s");
+    along /= samples as f64;
+    expect /= samples as f64;
+    println!("steady turn: moment {along:.5} N·m vs Ip·Ω·|e × w| = {expect:.5} N·m");
+    assert!((along / expect - 1.0).abs() < 0.02, "{along} vs {expect}");
+}
