@@ -32,8 +32,8 @@
 model FlywheelVehicle "Ntb-5 flywheel rotor in bearings in a vehicle frame on a 7-, 11- or 15-DOF support, ISO 8608 road, acceleration, braking and turning"
 
   // ---- configuration ---------------------------------------------------------------------
-  parameter Integer frameModel = 11 "frame support: 7 = (a) lumped corner springs, 11 = (b) quarter cars, 15 = (c) quarter cars with tyre forces, all six frame DOF free";
-  parameter Integer rotorAxis = 3 "spin axis in the frame: 1 longitudinal (x), 2 transverse (y), 3 vertical (z)";
+  parameter Integer frameModel = 11 "frame support: 7 = (a) lumped corner springs, 11 = (b) quarter cars, 15 = (c) quarter cars with tyre forces, all six frame DOF free (a value below 11 selects (a), 11 … 14 (b), 15 and above (c))";
+  parameter Integer rotorAxis = 3 "spin axis in the frame: 1 longitudinal (x), 2 transverse (y), 3 vertical (z; also any other value)";
   parameter Real roadClass = 3 "ISO 8608 class 1 … 8 = A … H (default C)";
   parameter Real seed = 1 "seed of the random road";
   parameter Real speed = 20 "vehicle speed (m/s), the thesis' 20 m/s";

@@ -102,3 +102,18 @@ fn steady_turn_puts_the_gyroscopic_moment_on_the_frame() {
     println!("steady turn: moment {along:.5} N·m vs Ip·Ω·|e × w| = {expect:.5} N·m");
     assert!((along / expect - 1.0).abs() < 0.02, "{along} vs {expect}");
 }
+
+#[test]
+fn a_road_class_outside_a_to_h_is_a_located_error() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/flywheel_vehicle.mo");
+    let ov = [Override {
+        name: "roadClass".into(),
+        expr: "9".into(),
+    }];
+    let message = match load_file(&path, &ov) {
+        Ok(_) => panic!("class 9 accepted"),
+        Err(d) => d.to_string(),
+    };
+    assert!(message.contains("A … H"), "{message}");
+    assert!(message.contains("flywheel_vehicle.mo:"), "{message}");
+}
