@@ -8,8 +8,8 @@
 //! First `STOP` (default 1) s of option (b) (frameModel 11, quarter cars) on a class-C
 //! road at the model's tolerance (rtol 1e-6): steps, residual evaluations, Jacobians,
 //! wall time, wall time per simulated second, and steps per rotor revolution (the 1 kHz
-//! spin forcing sets the step). Loading is timed separately. Then, with `RIDE_SECONDS`
-//! > 0 (default 10), rides of that length for the three frame models on class C and
+//! spin forcing sets the step). Loading is timed separately. Then, unless
+//! `RIDE_SECONDS` (default 10) is 1 or less, rides of that length for the three frame models on class C and
 //! class E roads, each printing the rotor's spin-energy decay rate (least-squares slope
 //! of the spin energy ½·Ip·Ω² after the first second, J/s) and the mean power its
 //! bearings dissipate (W).
