@@ -65,6 +65,9 @@ model FlywheelVehicle "Ntb-5 flywheel rotor in bearings in a vehicle frame on a 
   parameter Real cs = 1500 "suspension damping at the wheel (N.s/m)";
   parameter Real kt = 200e3 "radial tyre stiffness (N/m)";
   parameter Real ct = 100 "radial tyre damping (N.s/m)";
+  parameter Real kTyreX = 200e3 "option (c): longitudinal tyre contact stiffness (N/m; see Vehicle.Tyre)";
+  parameter Real kTyreY = 150e3 "option (c): lateral tyre contact stiffness (N/m; see Vehicle.Tyre)";
+  parameter Real cTyre = 200 "option (c): tyre contact damping, both directions (N.s/m)";
   parameter Real mWheel = 40 "unsprung mass per corner (kg)";
   parameter Real mFrame = 1000 "sprung mass (kg)";
   parameter Real kLumped = ks*kt/(ks + kt) "option (a): suspension and tyre in series (N/m)";
@@ -86,6 +89,7 @@ model FlywheelVehicle "Ntb-5 flywheel rotor in bearings in a vehicle frame on a 
   output Real frameAcceleration[3](unit = "m/s2") "frame c.g. acceleration";
   output Real frameAngularVelocity[3](unit = "rad/s") "frame angular velocity";
   output Real frameMoment[3](unit = "N.m") "moment of the rotor's bearing forces on the frame about its mass centre (roll, pitch, yaw at small angles)";
+  output Real frameHoldingMoment[3](unit = "N.m") "reaction moment holding the frame's yaw (options (a), (b)): the yaw torque of a spin-up";
   output Real contactForce[4](unit = "N") "tyre contact forces FL, FR, RL, RR";
   output Real supportPower[4](unit = "W") "power dissipated in each corner's suspension and tyre";
 
@@ -103,10 +107,13 @@ model FlywheelVehicle "Ntb-5 flywheel rotor in bearings in a vehicle frame on a 
   Vehicle.QuarterCar corner[4](each lumped = lumped, each mw = mWheel,
     each ks = if lumped then kLumped else ks, each cs = if lumped then cLumped else cs,
     each kt = kt, each ct = ct, each staticLoad = if lumped then loadSprung else loadWheel) "corner supports FL, FR, RL, RR";
-  Vehicle.Tyre tyre[4](each staticLoad = loadWheel, each referenceSpeed = speed) "horizontal tyre forces (idle when surge, sway and yaw are held)";
+  Vehicle.Tyre tyre[4](each staticLoad = loadWheel, each referenceSpeed = speed,
+    each kx = if planar then 0 else kTyreX, each ky = if planar then 0 else kTyreY,
+    each cx = if planar then 0 else cTyre, each cy = if planar then 0 else cTyre) "horizontal tyre forces (off in options (a) and (b), whose frames have no horizontal support)";
   Blocks.Sources.Ramp drive(height = accel*accelDuration, duration = accelDuration, startTime = manoeuvreStart) "wheel circumferential speed less the vehicle speed";
   Blocks.Sources.Ramp steering(height = steer, duration = steerDuration, startTime = manoeuvreStart) "front steer angle";
   Blocks.Sources.Constant spinUp(k = Ip*spinUpRate) "axial drive torque";
+  Blocks.Math.Gain driveReaction[3](k = -axis) "the drive's reaction on the frame, about the spin axis (its direction at rest: the frame's small ride rotations neglected)";
   Blocks.Math.Sum rotorMoment[3](each k = {1, 1, 1}) "moment of bearings A, B, O on the frame";
 
 equation
@@ -163,11 +170,16 @@ equation
   connect(frame.R, axial.R_a);
   connect(axial.dissipatedPower, bearingPower[3]);
   connect(spinUp.y, rotor.torque);
+  for c in 1:3 loop
+    connect(spinUp.y, driveReaction[c].u);
+    connect(driveReaction[c].y, frame.moment[c]);
+  end for;
 
   connect(rotor.kineticEnergy, kineticEnergy);
   connect(rotor.spinSpeed, spin);
   connect(rotor.cgAcceleration, rotorAcceleration);
   connect(frame.cgAcceleration, frameAcceleration);
   connect(frame.w, frameAngularVelocity);
+  connect(frame.constraintMoment, frameHoldingMoment);
   annotation(experiment(StartTime = 0, StopTime = 10, Interval = 1e-3, Tolerance = 1e-6));
 end FlywheelVehicle;

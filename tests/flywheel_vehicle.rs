@@ -117,3 +117,27 @@ fn a_road_class_outside_a_to_h_is_a_located_error() {
     assert!(message.contains("A … H"), "{message}");
     assert!(message.contains("flywheel_vehicle.mo:"), "{message}");
 }
+
+#[test]
+fn a_spin_up_yaws_the_held_frame_with_ip_times_the_spin_acceleration() {
+    // The thesis' yaw-torque study: 2000 rpm/s on a vertical rotor in option (b), yaw
+    // held. The spin gains rate·t, and the yaw moment holding the frame exceeds that of
+    // the same ride without the spin-up by Ip·α (the drive's reaction).
+    let alpha = 2000.0 * std::f64::consts::PI / 30.0;
+    let driven = run(&[("spinUpRate", "2000*rpm/s")], 0.05, 1e-3);
+    let coasting = run(&[], 0.05, 1e-3);
+    let spin = driven.column("spin").unwrap();
+    let gained = spin[spin.len() - 1] - spin[0];
+    assert!((gained / (alpha * 0.05) - 1.0).abs() < 1e-6, "{gained}");
+    let yaw = |out: &TimeSeries| out.column("frameHoldingMoment[3]").unwrap().to_vec();
+    let (a, b) = (yaw(&driven), yaw(&coasting));
+    assert_eq!(a.len(), b.len());
+    for i in 0..a.len() {
+        let extra = a[i] - b[i];
+        assert!(
+            (extra / (IP * alpha) - 1.0).abs() < 0.02,
+            "t {}: {extra}",
+            driven.time[i]
+        );
+    }
+}
