@@ -307,7 +307,7 @@ impl Fmu2Library {
     pub fn open_for(path: &Path, cs: bool, me: bool) -> Result<Self, LibraryError> {
         // SAFETY: see `missing_symbols`.
         let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| LibraryError::Load(e.to_string()))?;
+            .map_err(|e| LibraryError::Load(with_sources(&e)))?;
         let cs = if cs {
             Some(resolve!(lib; CsFunctions {
                 fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives, fmi2DoStep,
@@ -343,6 +343,18 @@ impl Fmu2Library {
         // SAFETY: returns a static C string per the standard.
         unsafe { cstr((self.fmi2GetVersion)()) }
     }
+}
+
+/// An error's message followed by its sources' (libloading's own says only "dlopen
+/// failed"; the loader's reason is its source).
+fn with_sources(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        s.push_str(&format!(": {c}"));
+        cur = c.source();
+    }
+    s
 }
 
 fn cstr(p: *const c_char) -> String {

@@ -40,6 +40,10 @@ pub struct SimulateArgs {
     /// FMU only: which interface to run (default: Co-Simulation when the FMU has it).
     #[arg(long, value_enum, value_name = "cs|me")]
     pub interface: Option<FmuInterface>,
+    /// FMU only: instantiate with loggingOn, so that the FMU sends its debug messages
+    /// too (its warnings and errors are always shown).
+    #[arg(long)]
+    pub fmu_log: bool,
     /// Override a parameter: dotted name = expression with units, e.g. `-p rotor.m=20*lb`
     /// or a model parameter `-p rpm=20000`. Repeatable.
     #[arg(short = 'p', long = "param", value_name = "NAME=VALUE")]
@@ -182,6 +186,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     for (flag, given) in [
         ("--input", a.input.is_some()),
         ("--interface", a.interface.is_some()),
+        ("--fmu-log", a.fmu_log),
     ] {
         if given {
             return Err(CliError::Usage(format!(

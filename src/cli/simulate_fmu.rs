@@ -78,6 +78,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         input,
         vars: a.vars.clone(),
         echo_log: true,
+        debug_logging: a.fmu_log,
     };
     // Settings and selections are the user's to fix: usage errors, before any FMU call.
     fmu_import::settings(&fmu.description, &experiment).map_err(CliError::Usage)?;

@@ -34,6 +34,8 @@ pub struct Experiment {
     pub vars: Vec<String>,
     /// Print the FMU's log messages to standard error as they arrive.
     pub echo_log: bool,
+    /// `loggingOn` of `fmi2Instantiate`: ask the FMU for its debug messages too.
+    pub debug_logging: bool,
 }
 
 impl Experiment {
@@ -48,6 +50,7 @@ impl Experiment {
             input: None,
             vars: Vec::new(),
             echo_log: false,
+            debug_logging: false,
         }
     }
 }
@@ -146,7 +149,7 @@ pub fn simulate(fmu: &Fmu, experiment: &Experiment) -> Result<Run, RunError> {
         parse_start_values(md, &experiment.start_values).map_err(RunError::before_start)?;
     let name = md.model_name.clone();
     let slave = fmu
-        .instantiate_as(&name, experiment.interface, false)
+        .instantiate_as(&name, experiment.interface, experiment.debug_logging)
         .map_err(|e| RunError::before_start(e.to_string()))?;
     slave.echo_log(experiment.echo_log);
     let setup = Setup {
