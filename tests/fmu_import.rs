@@ -562,3 +562,115 @@ fn fmu_failing_midway_reports_time_and_message_and_keeps_the_rows_before() {
         .collect();
     assert!(leftovers.is_empty(), "no temporary file left behind");
 }
+
+/// The Model Exchange test FMU: `tests/fmu_import_models/bouncing_ball_me.c` compiled
+/// with the system's C compiler and packed with its description.
+fn bouncing_ball_me(dir: &Path) -> PathBuf {
+    let models = Path::new(WORKSPACE).join("tests/fmu_import_models");
+    let so = dir.join("bouncing_ball_me.so");
+    let o = Command::new("cc")
+        .args(["-O2", "-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(models.join("bouncing_ball_me.c"))
+        .output()
+        .expect("a C compiler (cc) builds the Model Exchange test FMU");
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let fmu = dir.join("bouncing_ball_me.fmu");
+    spindle_fmi::archive::pack(
+        &fmu,
+        &[
+            spindle_fmi::archive::Entry::file(
+                "modelDescription.xml",
+                std::fs::read(models.join("bouncing_ball_me.xml")).unwrap(),
+            ),
+            spindle_fmi::archive::Entry::executable(
+                "binaries/linux64/bouncing_ball_me.so",
+                std::fs::read(&so).unwrap(),
+            ),
+        ],
+    )
+    .unwrap();
+    fmu
+}
+
+#[test]
+fn model_exchange_ball_on_spindles_bdf_bounces_at_the_closed_form_times_and_agrees_with_fmpy() {
+    let dir = scratch("import-me");
+    let fmu = bouncing_ball_me(&dir);
+    let (out, py) = (dir.join("spindle.csv"), dir.join("fmpy.csv"));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    spindle_ok(&[
+        "simulate",
+        &s(&fmu),
+        "--interface",
+        "me",
+        "--rtol",
+        "1e-6",
+        "--out",
+        &s(&out),
+    ]);
+    let (names, rows) = read_csv(&out);
+    assert_eq!(names, ["time", "h", "v"]);
+    // Events are recorded twice (before, after): the impact times and the speeds after.
+    let impacts: Vec<(f64, f64)> = rows
+        .windows(2)
+        .filter(|w| w[0][0] == w[1][0])
+        .map(|w| (w[1][0], w[1][2]))
+        .collect();
+    let g = 9.81f64;
+    let mut t = (2.0 / g).sqrt();
+    let mut w = g * t;
+    for (k, &(ti, vi)) in impacts.iter().take(6).enumerate() {
+        w *= 0.7;
+        assert!(
+            (ti - t).abs() < 1e-6,
+            "impact {k} at {ti} s, closed form {t} s"
+        );
+        assert!(
+            (vi - w).abs() < 1e-5 * w.max(1.0),
+            "speed after impact {k}: {vi} vs {w}"
+        );
+        t += 2.0 * w / g;
+    }
+    let first_flight = rows.iter().filter(|r| r[0] < 0.45);
+    for r in first_flight {
+        assert!(
+            (r[1] - (1.0 - 0.5 * g * r[0] * r[0])).abs() < 1e-6,
+            "h({})",
+            r[0]
+        );
+    }
+    // fmpy (CVode, the same tolerance): the same heights on the output grid while the
+    // bounces are long (fmpy's own event times are within its tolerance).
+    fmpy_reference(
+        &fmu,
+        &py,
+        &["--interface=me", "--stop=3", "--step=0.01", "--rtol=1e-6"],
+    );
+    let (_, reference) = read_csv(&py);
+    let on_grid = |rows: &[Vec<f64>]| -> Vec<(f64, f64)> {
+        let mut v: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r[0] <= 1.8 && ((r[0] / 0.01).round() * 0.01 - r[0]).abs() < 1e-9)
+            .map(|r| (r[0], r[1]))
+            .collect();
+        v.dedup_by(|a, b| a.0 == b.0);
+        v
+    };
+    let (a, b) = (on_grid(&rows), on_grid(&reference));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x.0 - y.0).abs() < 1e-12);
+        assert!(
+            (x.1 - y.1).abs() < 1e-4,
+            "h({}) = {} (Spindle) vs {} (fmpy)",
+            x.0,
+            x.1,
+            y.1
+        );
+    }
+}
