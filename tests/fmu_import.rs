@@ -674,3 +674,53 @@ fn model_exchange_ball_on_spindles_bdf_bounces_at_the_closed_form_times_and_agre
         );
     }
 }
+
+#[test]
+fn fmu_info_shows_interfaces_flags_experiment_and_variables() {
+    let dir = scratch("import-info");
+    let msd = export(&dir, "msd", &[&model("models/mass_spring_damper.mo")]);
+    let o = spindle_ok(&["fmu", "info", msd.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for expected in [
+        "FMI version",
+        "MassSpringDamper",
+        "Spindle",
+        "linux64",
+        "modelIdentifier msd",
+        "canGetAndSetFMUstate                    yes",
+        "startTime 0, stopTime 10, stepSize 0.01, tolerance 1e-8",
+    ] {
+        assert!(text.contains(expected), "{expected:?} in\n{text}");
+    }
+    let row = |name: &str| {
+        text.lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("a row for {name} in\n{text}"))
+            .split_whitespace()
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(&row("x")[..5], ["x", "0", "Real", "output", "continuous"]);
+    assert_eq!(
+        &row("k")[..7],
+        ["k", "3", "Real", "parameter", "fixed", "exact", "4"]
+    );
+    let ball = bouncing_ball_me(&dir);
+    let o = spindle_ok(&["fmu", "info", ball.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("Model Exchange                            modelIdentifier bouncing_ball_me"),
+        "{text}"
+    );
+    assert!(!text.contains("Co-Simulation"), "{text}");
+    assert!(
+        text.contains("event indicators                          1"),
+        "{text}"
+    );
+    assert!(
+        text.contains("continuous states                         2"),
+        "{text}"
+    );
+    let o = spindle(&["simulate", ball.to_str().unwrap(), "--interface", "cs"]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no Co-Simulation interface"));
+}

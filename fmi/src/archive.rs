@@ -292,3 +292,50 @@ pub fn entry_names(path: &Path) -> io::Result<Vec<String>> {
         .map(|n| n.map(|n| n.into_owned()).map_err(zip_err))
         .collect()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn archive(dir: &Path, name: &str, files: &[(&str, Vec<u8>)]) -> PathBuf {
+        let entries: Vec<Entry> = files
+            .iter()
+            .map(|(p, d)| Entry::file(p, d.clone()))
+            .collect();
+        let path = dir.join(name);
+        pack(&path, &entries).unwrap();
+        path
+    }
+
+    #[test]
+    fn zip_bombs_are_refused_by_entry_count_and_total_size_before_writing() {
+        let tmp = crate::tempdir::TempDir::new("spindle-archive-test").unwrap();
+        let dir = tmp.path();
+        // 2 MiB of zeros deflate to a few kilobytes: the declared size is what counts.
+        let bomb = archive(
+            dir,
+            "bomb.zip",
+            &[("a", vec![0; 1 << 20]), ("b", vec![0; 1 << 20])],
+        );
+        assert!(std::fs::metadata(&bomb).unwrap().len() < 100_000);
+        let small = Limits {
+            max_entries: 10,
+            max_total_bytes: 1_500_000,
+        };
+        let out = dir.join("out");
+        let e = extract(&bomb, &out, &small).unwrap_err();
+        assert_eq!(e.entry.as_deref(), Some("b"), "{e}");
+        assert!(e.reason.contains("zip bomb"), "{e}");
+        assert!(!out.exists(), "nothing written");
+
+        let names: Vec<String> = (0..11).map(|i| format!("f{i}")).collect();
+        let files: Vec<(&str, Vec<u8>)> = names.iter().map(|n| (n.as_str(), vec![1u8])).collect();
+        let many = archive(dir, "many.zip", &files);
+        let e = extract(&many, &out, &small).unwrap_err();
+        assert!(e.reason.contains("11 entries"), "{e}");
+
+        let fine = extract(&bomb, &out, &Limits::default()).unwrap();
+        assert_eq!(fine.len(), 2);
+        assert_eq!(std::fs::metadata(out.join("a")).unwrap().len(), 1 << 20);
+    }
+}
