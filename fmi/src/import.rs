@@ -448,7 +448,7 @@ fn expand_message(format: &str, arg1: impl FnOnce() -> String) -> String {
 unsafe extern "C" fn logger_shim(
     env: fmi2ComponentEnvironment,
     instance: fmi2String,
-    status: fmi2Status,
+    status: std::os::raw::c_int,
     category: fmi2String,
     format: fmi2String,
     arg1: *const c_char,
@@ -464,7 +464,9 @@ unsafe extern "C" fn logger_shim(
         let sink = unsafe { &*(env as *const LogSink) };
         sink.push(LogMessage {
             instance: cstr(instance),
-            status,
+            // Taken as a plain int: an out-of-range status from a faulty FMU must not
+            // become an invalid Rust enum.
+            status: fmi2Status::from_c(status).unwrap_or(fmi2Status::fmi2Error),
             category: cstr(category),
             message,
         });
@@ -758,7 +760,7 @@ impl Fmu {
                 unsafe extern "C" fn(
                     fmi2ComponentEnvironment,
                     fmi2String,
-                    fmi2Status,
+                    std::os::raw::c_int,
                     fmi2String,
                     fmi2String,
                     *const c_char,
