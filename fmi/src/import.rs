@@ -307,7 +307,7 @@ impl Fmu2Library {
     pub fn open_for(path: &Path, cs: bool, me: bool) -> Result<Self, LibraryError> {
         // SAFETY: see `missing_symbols`.
         let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| LibraryError::Load(e.to_string()))?;
+            .map_err(|e| LibraryError::Load(with_sources(&e)))?;
         let cs = if cs {
             Some(resolve!(lib; CsFunctions {
                 fmi2SetRealInputDerivatives, fmi2GetRealOutputDerivatives, fmi2DoStep,
@@ -343,6 +343,18 @@ impl Fmu2Library {
         // SAFETY: returns a static C string per the standard.
         unsafe { cstr((self.fmi2GetVersion)()) }
     }
+}
+
+/// An error's message followed by its sources' (libloading's own says only "dlopen
+/// failed"; the loader's reason is its source).
+fn with_sources(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut cur = e.source();
+    while let Some(c) = cur {
+        s.push_str(&format!(": {c}"));
+        cur = c.source();
+    }
+    s
 }
 
 fn cstr(p: *const c_char) -> String {
@@ -436,7 +448,7 @@ fn expand_message(format: &str, arg1: impl FnOnce() -> String) -> String {
 unsafe extern "C" fn logger_shim(
     env: fmi2ComponentEnvironment,
     instance: fmi2String,
-    status: fmi2Status,
+    status: std::os::raw::c_int,
     category: fmi2String,
     format: fmi2String,
     arg1: *const c_char,
@@ -452,7 +464,9 @@ unsafe extern "C" fn logger_shim(
         let sink = unsafe { &*(env as *const LogSink) };
         sink.push(LogMessage {
             instance: cstr(instance),
-            status,
+            // Taken as a plain int: an out-of-range status from a faulty FMU must not
+            // become an invalid Rust enum.
+            status: fmi2Status::from_c(status).unwrap_or(fmi2Status::fmi2Error),
             category: cstr(category),
             message,
         });
@@ -746,7 +760,7 @@ impl Fmu {
                 unsafe extern "C" fn(
                     fmi2ComponentEnvironment,
                     fmi2String,
-                    fmi2Status,
+                    std::os::raw::c_int,
                     fmi2String,
                     fmi2String,
                     *const c_char,
