@@ -141,3 +141,28 @@ fn a_spin_up_yaws_the_held_frame_with_ip_times_the_spin_acceleration() {
         );
     }
 }
+
+#[test]
+fn prescribed_braking_decelerates_the_frame_at_the_wheels_rate() {
+    // Option (c): the wheels' circumferential speed falls at 3 m/s² from 0.1 s; once the
+    // tyres' longitudinal slip has built up (a few relaxation lengths) the frame follows
+    // at the same rate.
+    let out = run(
+        &[
+            ("frameModel", "15"),
+            ("accel", "-3"),
+            ("spinSpeed", "6000*rpm"),
+            ("roadClass", "1"),
+            ("road.nMax", "0.0125"),
+        ],
+        0.8,
+        1e-2,
+    );
+    let acc = out.column("frameAcceleration[1]").unwrap();
+    let window: Vec<f64> = (0..out.time.len())
+        .filter(|&i| out.time[i] >= 0.4)
+        .map(|i| acc[i])
+        .collect();
+    let mean = window.iter().sum::<f64>() / window.len() as f64;
+    assert!((mean / -3.0 - 1.0).abs() < 0.03, "{mean} m/s²");
+}
