@@ -33,7 +33,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-use crate::block::{Block, BlockClass, BlockType, Feedthrough, Interface, PortSpec};
+use crate::block::{Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec};
 use crate::body::{quaternion_states, vec3, vector_states, with_loads, with_motion};
 use crate::params::{Param, ParamError};
 use crate::rotors::rigid_rotor6::{
@@ -211,6 +211,86 @@ impl Frame {
     }
 }
 
+impl Frame {
+    /// The linear map `A` of `α = A·M` under the held rotations (the solution of
+    /// [`Frame::constrained_angular_acceleration`] for each unit moment).
+    fn angular_map(&self, inertia: &Matrix3<f64>) -> Matrix3<f64> {
+        let mut a = Matrix3::zeros();
+        for c in 0..3 {
+            let alpha = self.constrained_angular_acceleration(inertia, &Vector3::ith(c, 1.0));
+            a.set_column(c, &alpha);
+        }
+        a
+    }
+
+    /// The exact partial derivatives with respect to the inputs: the point forces and
+    /// the moment enter the accelerations and reactions linearly.
+    fn input_jacobian(&self, x: &[f64], jac: &mut dyn BlockJacobian) {
+        let n = self.point_count();
+        let l = Layout::of(n);
+        let rot = rotation(&x[X_Q..X_Q + 4]);
+        let inertia = rot * self.inertia * rot.transpose();
+        let map = self.angular_map(&inertia);
+        let held = inertia * map - Matrix3::identity();
+        for k in 0..=n {
+            // s × F = [s]× F for a point force; the moment input enters as itself
+            let lever = match self.points.get(k) {
+                Some(p) => (rot * p).cross_matrix(),
+                None => Matrix3::identity(),
+            };
+            let (alpha, reaction) = (map * lever, held * lever);
+            for c in 0..3 {
+                let i = 3 * k + c;
+                if k < n {
+                    if self.fixed_translation[c] {
+                        jac.dy_du(l.reaction + c, i, -1.0);
+                    } else {
+                        jac.dy_du(l.acc + c, i, 1.0 / self.m);
+                        jac.dx_du(X_V + c, i, 1.0 / self.m);
+                    }
+                }
+                for r in 0..3 {
+                    if alpha[(r, c)] != 0.0 {
+                        jac.dx_du(X_W + r, i, alpha[(r, c)]);
+                    }
+                    if reaction[(r, c)] != 0.0 {
+                        jac.dy_du(l.reaction + 3 + r, i, reaction[(r, c)]);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The partial derivatives with respect to the states, by forward differences of
+    /// the frame's own functions (13 evaluations, each linear in the number of points).
+    fn state_jacobian(&self, t: f64, x: &[f64], u: &[f64], jac: &mut dyn BlockJacobian) {
+        let ny: usize = self.interface.outputs.iter().map(|p| p.size).sum();
+        let (mut y0, mut y1) = (vec![0.0; ny], vec![0.0; ny]);
+        let (mut d0, mut d1) = ([0.0; N_STATES], [0.0; N_STATES]);
+        self.outputs_eval(t, x, u, &mut y0);
+        self.derivatives(t, x, u, &mut d0);
+        let mut xp = x.to_vec();
+        for (s, spec) in self.interface.states.iter().enumerate() {
+            let h = f64::EPSILON.sqrt() * x[s].abs().max(spec.nominal);
+            let h = (x[s] + h) - x[s];
+            xp[s] = x[s] + h;
+            self.outputs_eval(t, &xp, u, &mut y1);
+            self.derivatives(t, &xp, u, &mut d1);
+            xp[s] = x[s];
+            for (o, (a, b)) in y1.iter().zip(&y0).enumerate() {
+                if a != b {
+                    jac.dy_dx(o, s, (a - b) / h);
+                }
+            }
+            for (d, (a, b)) in d1.iter().zip(&d0).enumerate() {
+                if a != b {
+                    jac.dx_dx(d, s, (a - b) / h);
+                }
+            }
+        }
+    }
+}
+
 /// Output offsets for `n` points.
 struct Layout {
     acc: usize,
@@ -324,6 +404,14 @@ impl Block for Frame {
         y[Layout::of(n).energy] = energy;
     }
 
+    /// Inputs exactly (they enter linearly), states by differences: a frame carrying N
+    /// rotors has 3·(points) inputs, and differencing each would cost N² evaluations.
+    fn jacobian(&self, t: f64, x: &[f64], u: &[f64], jac: &mut dyn BlockJacobian) -> bool {
+        self.input_jacobian(x, jac);
+        self.state_jacobian(t, x, u, jac);
+        true
+    }
+
     fn derivatives(&self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
         let w = Vector3::from_column_slice(&x[X_W..X_W + 3]);
         let [acc, alpha, _, _] = self.accelerations(x, u);
@@ -346,6 +434,10 @@ mod tests {
 
     fn start(b: &dyn Block) -> Vec<f64> {
         b.states().iter().map(|s| s.start).collect()
+    }
+
+    fn y_len(b: &dyn Block) -> usize {
+        b.outputs().iter().map(|p| p.size).sum()
     }
 
     #[test]
@@ -374,6 +466,37 @@ mod tests {
         assert!(y[l.reaction + 3].abs() < 1e-12);
         assert!((y[l.energy] - 0.5 * ixx * 0.04).abs() < 1e-12);
         check_feedthrough(b.as_ref(), 0.0, &x, &u);
+    }
+
+    #[test]
+    fn jacobian_matches_differences_free_and_held() {
+        use crate::rotors::test_support::{fd_jacobian_h, DenseJac};
+        let moving = [
+            ("w0", ParamValue::Vector(vec![0.2, -0.1, 0.3])),
+            ("angles0", ParamValue::Vector(vec![0.05, -0.03, 0.4])),
+        ];
+        let held = [flag("fixSurge"), flag("fixRoll"), flag("fixYaw")];
+        for params in [&moving[..], &held[..]] {
+            let b = build(&TYPE, params);
+            let x = start(b.as_ref());
+            let u: Vec<f64> = (0..15).map(|i| (i as f64 * 0.7).sin() * 30.0).collect();
+            let (ny, nx, nu) = (y_len(b.as_ref()), N_STATES, 15);
+            let mut exact = DenseJac::new(ny, nx, nu);
+            assert!(b.jacobian(0.0, &x, &u, &mut exact));
+            let fd = fd_jacobian_h(b.as_ref(), 0.0, &x, &u, 1e-3);
+            // Rows that are zero identically (the reaction about a free axis) carry the
+            // differences' round-off of the forces (tens of newtons): an absolute floor.
+            for r in 0..ny + nx {
+                let scale = (0..nu + nx).map(|c| fd.get(r, c).abs()).fold(1.0, f64::max);
+                for c in 0..nu + nx {
+                    let (e, f) = (exact.get(r, c), fd.get(r, c));
+                    assert!(
+                        (e - f).abs() <= 1e-4 * scale,
+                        "row {r}, column {c}: {e} vs {f}"
+                    );
+                }
+            }
+        }
     }
 
     #[test]
