@@ -34,7 +34,7 @@ use std::fmt;
 
 use spindle_solver::{DaeSystem, JacobianSink, MassMatrix, SparsityPattern};
 
-use crate::block::{Block, BlockJacobian, BlockType, Feedthrough};
+use crate::block::{Block, BlockJacobian, BlockType, EventContinuity, Feedthrough};
 use crate::library;
 use crate::params::{ParamKind, ParamValue};
 use crate::units::{self, Dimension};
@@ -2540,10 +2540,16 @@ impl System {
     /// Applies block event handlers for the fired zero-crossing indices (global
     /// numbering as in [`DaeSystem::roots`]); returns `true` if `y` changed.
     pub fn handle_events(&mut self, t: f64, y: &mut [f64], fired: &[usize]) -> bool {
+        self.apply_events(t, y, fired).states_changed
+    }
+
+    /// As [`System::handle_events`], telling also how the integrator may go on (from
+    /// the blocks' [`crate::Block::event_continuity`] of the fired crossings).
+    pub fn apply_events(&mut self, t: f64, y: &mut [f64], fired: &[usize]) -> EventEffect {
         let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
-        let mut changed = false;
+        let mut effect = EventEffect::default();
         for &g in fired {
             let Some(j) = self
                 .plan
@@ -2554,14 +2560,25 @@ impl System {
                 continue;
             };
             let bp = &self.plan.blocks[j];
-            changed |= self.def.instances[j].block.on_event(
-                g - bp.zc_off,
+            let block = &self.def.instances[j].block;
+            let index = g - bp.zc_off;
+            let changed = block.on_event(
+                index,
                 t,
                 &mut y[bp.x_off..bp.x_off + bp.nx],
                 &self.scratch.u[bp.u_off..bp.u_off + bp.nu],
             );
+            effect.states_changed |= changed;
+            match block.event_continuity(index) {
+                EventContinuity::Switch => {
+                    effect.switched = true;
+                    effect.reset |= changed;
+                }
+                EventContinuity::Relabel => effect.switched = true,
+                EventContinuity::Smooth => {}
+            }
         }
-        changed
+        effect
     }
 
     /// Which block instance owns global zero-crossing `index`, and its local index.
@@ -2577,6 +2594,19 @@ impl System {
                 )
             })
     }
+}
+
+/// What the event handlers did at one event ([`System::apply_events`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct EventEffect {
+    /// Some block changed its states.
+    pub states_changed: bool,
+    /// Some block changed states it does not declare continuous across the event: the
+    /// integrator must restart from scratch.
+    pub reset: bool,
+    /// Some block's derivatives switch: the integrator's history is void (a cheap
+    /// restart is valid unless `reset`). Neither flag: it may keep its history.
+    pub switched: bool,
 }
 
 /// The largest float below `x` (finite `x`).

@@ -158,6 +158,23 @@ pub enum Feedthrough {
     Pairs(Vec<(usize, usize)>),
 }
 
+/// What a zero crossing does to the solution, which decides how the integrator goes on
+/// after it ([`Block::event_continuity`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EventContinuity {
+    /// The block's derivatives or outputs switch (a clamp engages, a contact closes); a
+    /// state that [`Block::on_event`] changes is a reset. The integrator restarts
+    /// cheaply, or from scratch after a reset.
+    Switch,
+    /// As `Switch`, but [`Block::on_event`] changes only states held constant between
+    /// events (a mode) or wraps an angle by a whole period (placing it on the located
+    /// crossing): the solution stays continuous and the restart stays cheap.
+    Relabel,
+    /// As `Relabel`, and the derivatives of the states are the same smooth function on
+    /// both sides (only outputs switch): the integrator keeps its history.
+    Smooth,
+}
+
 /// Receives partial derivatives from [`Block::jacobian`]: rows are outputs then state
 /// derivatives, columns are inputs then states (all in flat indexing).
 pub trait BlockJacobian {
@@ -198,8 +215,19 @@ pub trait Block: Send + Sync {
 
     /// Called at a located crossing of function `index`; may modify the block's states
     /// (e.g. a bounce). Return `true` if `x` was changed.
+    ///
+    /// How the integrator restarts follows from this and [`Block::event_continuity`]:
+    /// after a state change the block does not declare continuous (a bounce, a reset)
+    /// it restarts from scratch; when only the right-hand side switches (a clamp, a
+    /// contact) it continues cheaply (order 1 from the last step size, Jacobian kept);
+    /// when nothing the integrator sees changes, it keeps its history.
     fn on_event(&self, _index: usize, _t: f64, _x: &mut [f64], _u: &[f64]) -> bool {
         false
+    }
+
+    /// What crossing `index` does to the solution (default [`EventContinuity::Switch`]).
+    fn event_continuity(&self, _index: usize) -> EventContinuity {
+        EventContinuity::Switch
     }
 
     /// The first time strictly after `t` at which the outputs jump or kink as a known

@@ -58,10 +58,12 @@ pub mod sensors;
 pub mod signals;
 pub mod vehicle;
 
-pub use assembly::{Assembly, AssemblyError, ParamInfo, PortRef, System, VariableInfo};
+pub use assembly::{
+    Assembly, AssemblyError, EventEffect, ParamInfo, PortRef, System, VariableInfo,
+};
 pub use block::{
-    Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec, StateSpec,
-    ZeroCrossingSpec,
+    Block, BlockClass, BlockJacobian, BlockType, EventContinuity, Feedthrough, Interface, PortSpec,
+    StateSpec, ZeroCrossingSpec,
 };
 pub use params::{Param, ParamError, ParamKind, ParamSet, ParamSpec, ParamValue, Params};
 pub use simulation::{

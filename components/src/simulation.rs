@@ -242,7 +242,9 @@ impl Simulation {
         Ok(())
     }
 
-    /// Handles a located root: event handlers, then a restart.
+    /// Handles a located root: event handlers, then a restart — from scratch when a
+    /// block reset its states, cheap ([`Bdf::restart_after_switch`]) when derivatives
+    /// switch, none ([`Bdf::continue_after_event`]) when only outputs switch.
     fn on_root(
         &mut self,
         ev: &spindle_solver::RootEvent,
@@ -250,8 +252,14 @@ impl Simulation {
     ) -> Result<(), SimError> {
         self.ybuf.copy_from_slice(self.bdf.y());
         let sys = self.bdf.system_mut();
-        sys.handle_events(ev.t, &mut self.ybuf, &ev.fired);
-        self.bdf.reinit(ev.t, &self.ybuf)?;
+        let effect = sys.apply_events(ev.t, &mut self.ybuf, &ev.fired);
+        if effect.reset {
+            self.bdf.reinit(ev.t, &self.ybuf)?;
+        } else if effect.switched {
+            self.bdf.restart_after_switch(ev.t, &self.ybuf)?;
+        } else {
+            self.bdf.continue_after_event(ev.t, &self.ybuf)?;
+        }
         if self.record_events {
             if self.events.last().is_some_and(|e| e.t == ev.t) {
                 *same_time += 1;
@@ -290,7 +298,8 @@ impl Simulation {
         let next = self.next_ev;
         self.bdf.system_mut().set_time_event(next);
         self.ybuf.copy_from_slice(self.bdf.y());
-        self.bdf.reinit(te, &self.ybuf)?;
+        // the states are continuous at a time event; only the inputs switch
+        self.bdf.restart_after_switch(te, &self.ybuf)?;
         if self.record_events {
             self.events.push(EventRecord {
                 t: te,

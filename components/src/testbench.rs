@@ -185,6 +185,9 @@ impl Block for Shared {
     fn on_event(&self, index: usize, t: f64, x: &mut [f64], u: &[f64]) -> bool {
         self.0.on_event(index, t, x, u)
     }
+    fn event_continuity(&self, index: usize) -> crate::block::EventContinuity {
+        self.0.event_continuity(index)
+    }
     fn next_time_event(&self, t: f64) -> Option<f64> {
         self.0.next_time_event(t)
     }
@@ -213,6 +216,9 @@ impl Block for Box<dyn Block> {
     }
     fn on_event(&self, index: usize, t: f64, x: &mut [f64], u: &[f64]) -> bool {
         (**self).on_event(index, t, x, u)
+    }
+    fn event_continuity(&self, index: usize) -> crate::block::EventContinuity {
+        (**self).event_continuity(index)
     }
     fn next_time_event(&self, t: f64) -> Option<f64> {
         (**self).next_time_event(t)

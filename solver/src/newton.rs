@@ -166,7 +166,11 @@ pub(crate) fn solve<S: DaeSystem>(s: &mut Bdf<S>, t_new: f64) -> Result<(), Fail
             // changes quickly (transistor amplifier: 3–6× more error-test failures with
             // finite-difference J), and it changed the step sequences on the test set for
             // no gain in accuracy. G itself is still reused across steps.
-            if force_jac || !s.ls.jac_valid || s.stats.steps >= s.ls.steps_at_jac {
+            // Right after a cheap restart at a switch the J in hand is kept for one
+            // rebuild (the switch rarely changes it much; a failure below refreshes it).
+            let reuse = s.ls.reuse_jac && !force_jac;
+            s.ls.reuse_jac = false;
+            if force_jac || !s.ls.jac_valid || (s.stats.steps >= s.ls.steps_at_jac && !reuse) {
                 s.lin.fd.backward = flip;
                 let r = eval_jacobian(s, t_new, true);
                 s.lin.fd.backward = false;

@@ -153,7 +153,12 @@ pub(crate) fn check_step<S: DaeSystem>(
     cand.clear();
     for i in 0..nr {
         let r = s.roots.refsign[i];
-        if !crossed(r, s.roots.g_now[i]) && crossed(r, s.roots.scratch.ghi[i]) {
+        let g_end = s.roots.scratch.ghi[i];
+        // a function that starts the step exactly on its surface (right after an event,
+        // with its reference from the direction it moves in) and ends it strictly on the
+        // other side has crossed: one step can leave a surface and cross it back
+        let from_surface = s.roots.g_now[i] == 0.0 && sign(g_end) == -r;
+        if (from_surface || !crossed(r, s.roots.g_now[i])) && crossed(r, g_end) {
             cand.push(i);
         }
     }
@@ -242,6 +247,9 @@ pub(crate) fn check_step<S: DaeSystem>(
         if s.n == 0 {
             s.core.tn = thi;
         } else {
+            // the step the error control proposed after the full step, not the one after
+            // the shortened re-take: what a cheap restart at the root continues with
+            let h_free = s.core.h_free;
             s.core.clone_from(&s.backup);
             let mut k = 0;
             while s.core.tn < thi {
@@ -255,6 +263,7 @@ pub(crate) fn check_step<S: DaeSystem>(
                     ));
                 }
             }
+            s.core.h_free = h_free;
         }
         eval_g(s, thi, false, 0)?;
         for i in 0..nr {

@@ -21,13 +21,27 @@
 //! phase whose EMF is on its positive flat top to the upper rail (`high`) and the one on
 //! its negative flat top to the lower rail (`low`); the third floats. The sector is held
 //! as a state and changed only at the hall edges, which are located as zero crossings of
-//! `sin(3·(θe − 30°))` (six per electrical revolution, at 30°, 90°, …, 330°): the
-//! commutation instants are events, not a sampled switch. At an edge the electrical
+//! `(θe − θlo)(θhi − θe)/(π/6)²`, positive inside the held sector `[θlo, θhi)` and
+//! negative anywhere outside it (six per electrical revolution, at 30°, 90°, …, 330°):
+//! the commutation instants are events, not a sampled switch, and a step that would
+//! carry the angle over several edges still shows a sign change (a periodic crossing
+//! function such as `sin(3·(θe − 30°))` would miss two edges in one step). At an edge the electrical
 //! angle is placed exactly on the edge (the root is located to the solver's root
 //! tolerance) and wrapped into [30°, 390°), so it stays bounded over any run. The
 //! direction of the new sector follows the sign of ω; at standstill no edge is crossed
 //! and the sector of the initial angle stays (stall torque with the right sign; an
 //! angle exactly on an edge takes the sector ahead of it).
+//!
+//! **Held branches.** Between events the conducting pair and the branches of its EMF
+//! shapes are held with the sector, as a Modelica tool holds relations during
+//! continuous integration: within its sector the high phase is on its positive and the
+//! low phase on its negative flat top, so the loop EMF is `Ke·ω` there, and a trial step
+//! of the integrator past an edge that is not yet located extrapolates the flat tops
+//! instead of running the outgoing phase down its flank (which the error control would
+//! reject, several times per edge). The solution is the same — the edges are located —
+//! and the commutation changes no derivative: only the phase-current, EMF and hall
+//! outputs switch, so the integrator keeps its history through it
+//! ([`EventContinuity::Smooth`]). The EMF outputs follow the trapezoid.
 //!
 //! **Commutation** is instantaneous: the current of the outgoing phase passes to the
 //! incoming one at the edge (the freewheeling interval of the outgoing phase, of order
@@ -65,7 +79,8 @@
 use std::f64::consts::{FRAC_PI_3, FRAC_PI_6, TAU};
 
 use crate::block::{
-    Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec, StateSpec,
+    Block, BlockClass, BlockJacobian, BlockType, EventContinuity, Feedthrough, Interface, PortSpec,
+    StateSpec,
 };
 use crate::params::ParamError;
 
@@ -253,7 +268,8 @@ impl BldcMotor {
             ))
             .zero_crossing(
                 "commutation",
-                "sin(3·(θe − 30°)): a hall edge, six per electrical revolution",
+                "(θe − θlo)(θhi − θe)/(π/6)² over the held sector [θlo, θhi): a hall edge, \
+                 six per electrical revolution",
             )
             .zero_crossing("dutyHigh", "duty − 1: the duty reaches its upper clamp")
             .zero_crossing("dutyLow", "duty: the duty reaches its lower clamp");
@@ -289,11 +305,12 @@ impl BldcMotor {
         [0.0, 1.0, 2.0].map(|k| trapezoid_slope(th - k * TAU / 3.0))
     }
 
-    /// EMF of the conducting loop per unit speed, (Ke/2)·(F_high − F_low).
-    fn loop_emf_constant(&self, x: &[f64]) -> f64 {
-        let (h, l) = Self::pair(x);
-        let f = Self::shapes(x);
-        0.5 * self.ke * (f[h] - f[l])
+    /// EMF of the conducting loop per unit speed, (Ke/2)·(F_high − F_low) = Ke: in its
+    /// sector the high phase is on its positive and the low phase on its negative flat
+    /// top. The branches are held with the sector (see the module docs), so a trial step
+    /// of the integrator past an edge not yet located sees no flank.
+    fn loop_emf_constant(&self) -> f64 {
+        self.ke
     }
 }
 
@@ -314,7 +331,7 @@ impl Block for BldcMotor {
         let d = u[U_DUTY].clamp(0.0, 1.0);
         let i = x[X_I];
         let (h, l) = Self::pair(x);
-        y[Y_TAU] = self.loop_emf_constant(x) * i;
+        y[Y_TAU] = self.loop_emf_constant() * i;
         y[Y_I..Y_I + 3].fill(0.0);
         y[Y_I + h] = i;
         y[Y_I + l] = -i;
@@ -339,7 +356,7 @@ impl Block for BldcMotor {
     fn derivatives(&self, _t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
         let d = u[U_DUTY].clamp(0.0, 1.0);
         let w = u[U_W];
-        let e = self.loop_emf_constant(x) * w;
+        let e = self.loop_emf_constant() * w;
         dx[X_I] = (d * self.v_bus - 2.0 * self.r * x[X_I] - e) / (2.0 * self.l);
         dx[X_THETA] = self.pole_pairs * w;
         dx[X_SECTOR] = 0.0;
@@ -350,11 +367,9 @@ impl Block for BldcMotor {
         let dd = if raw > 0.0 && raw < 1.0 { 1.0 } else { 0.0 };
         let (i, w) = (x[X_I], u[U_W]);
         let (h, l) = Self::pair(x);
-        let k = self.loop_emf_constant(x);
+        let k = self.loop_emf_constant();
         let slopes = Self::shape_slopes(x);
-        let dk = 0.5 * self.ke * (slopes[h] - slopes[l]);
         jac.dy_dx(Y_TAU, X_I, k);
-        jac.dy_dx(Y_TAU, X_THETA, dk * i);
         jac.dy_dx(Y_I + h, X_I, 1.0);
         jac.dy_dx(Y_I + l, X_I, -1.0);
         jac.dy_dx(Y_IBUS, X_I, d);
@@ -371,12 +386,13 @@ impl Block for BldcMotor {
         jac.dx_du(X_I, U_DUTY, self.v_bus * dd / two_l);
         jac.dx_du(X_I, U_W, -k / two_l);
         jac.dx_dx(X_I, X_I, -self.r / self.l);
-        jac.dx_dx(X_I, X_THETA, -dk * w / two_l);
         jac.dx_du(X_THETA, U_W, self.pole_pairs);
         true
     }
     fn zero_crossings(&self, _t: f64, x: &[f64], u: &[f64], g: &mut [f64]) {
-        g[ZC_COMMUTATION] = (3.0 * (x[X_THETA] - FRAC_PI_6)).sin();
+        let lo = sector_start(x[X_SECTOR].round().clamp(0.0, 5.0) as usize);
+        let th = x[X_THETA];
+        g[ZC_COMMUTATION] = (th - lo) * (lo + FRAC_PI_3 - th) / (FRAC_PI_6 * FRAC_PI_6);
         g[1] = u[U_DUTY] - 1.0;
         g[2] = u[U_DUTY];
     }
@@ -391,6 +407,19 @@ impl Block for BldcMotor {
         x[X_SECTOR] = sector as f64;
         x[X_THETA] = sector_start(sector) + if forward { 0.0 } else { FRAC_PI_3 };
         true
+    }
+    fn event_continuity(&self, index: usize) -> EventContinuity {
+        if index == ZC_COMMUTATION {
+            // The sector is held constant between edges and the angle only wraps by 2π
+            // and snaps onto the located edge. At every edge both conducting phases are
+            // on their flat tops before and after (the incoming one starts its top, the
+            // outgoing one ends it), so the loop EMF Ke·ω, the current's derivative and
+            // the torque are the same functions on both sides: only the phase-current,
+            // EMF and hall outputs switch.
+            EventContinuity::Smooth
+        } else {
+            EventContinuity::Switch
+        }
     }
 }
 
@@ -594,7 +623,7 @@ mod tests {
             .count() as f64;
         assert!(
             (commutations - 6.0 * revolutions).abs() <= 1.0,
-            "{commutations}"
+            "{commutations} commutations in {revolutions} revolutions"
         );
     }
 

@@ -33,6 +33,10 @@ pub(crate) struct Core {
     pub nst: usize,
     /// The initial step is still to be chosen (done at the first `step`).
     pub need_h0: bool,
+    /// The step the error control asked for last, before any cut to land on a stop time
+    /// or a root: where [`crate::Bdf::restart_after_switch`] takes its step size from.
+    #[serde(default)]
+    pub h_free: f64,
     /// φ₀ … φ_maxord, each of length n, contiguous.
     pub phi: Vec<f64>,
     pub psi: [f64; MXORDP1],
@@ -84,6 +88,7 @@ impl Core {
             phase: 0,
             nst: 0,
             need_h0: true,
+            h_free: 0.0,
             phi: vec![0.0; (maxord + 1).max(2) * n],
             psi: [0.0; MXORDP1],
             alpha: [0.0; MXORDP1],

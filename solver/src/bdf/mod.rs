@@ -54,6 +54,10 @@ pub(crate) struct LinState {
     pub steps_at_lu: usize,
     /// Whether the system supplies an analytic Jacobian (`None`: not asked yet).
     pub analytic: Option<bool>,
+    /// The next rebuild of G may use the J in hand instead of a fresh one (set by
+    /// [`Bdf::restart_after_switch`]; a Newton failure with it still refreshes J).
+    #[serde(default)]
+    pub reuse_jac: bool,
 }
 
 /// Matrices on one pattern: J (∂f/∂y), M and G = cj·M − J.
@@ -327,6 +331,7 @@ impl<S: DaeSystem> Bdf<S> {
                 steps_at_jac: 0,
                 steps_at_lu: 0,
                 analytic: None,
+                reuse_jac: false,
             },
             stats: Stats::default(),
             roots: RootBook::new(nr),
@@ -347,6 +352,7 @@ impl<S: DaeSystem> Bdf<S> {
         let t = self.core.tn;
         self.ls.jac_valid = false;
         self.ls.lu_valid = false;
+        self.ls.reuse_jac = false;
         if let Some(yp0) = yp0 {
             self.core.yp.copy_from_slice(yp0);
             self.compute_ewt()?;
@@ -393,8 +399,130 @@ impl<S: DaeSystem> Bdf<S> {
         &self.stats
     }
 
-    /// Discontinuity restart: drop history, order 1, re-initialise consistently.
+    /// Discontinuity restart: drop history, order 1, re-initialise consistently, and
+    /// choose the first step afresh (IDA's initial-step rule) with a new Jacobian. Use it
+    /// after anything that makes the solution jump (a state reset, a bounce) or changes
+    /// the system (a parameter); [`Bdf::restart_after_switch`] is the cheap restart for
+    /// events at which only `f` switches.
     pub fn reinit(&mut self, t: f64, y: &[f64]) -> Result<(), SolverError> {
+        self.check_restart_point(t, y)?;
+        self.refresh_mass(t)?;
+        let fired = self.fired_at(t);
+        self.core.tn = t;
+        self.core.yy.copy_from_slice(y);
+        self.initialise(fired.as_deref(), None)
+    }
+
+    /// Cheap restart after an event at which the solution is continuous and only the
+    /// right-hand side switches (a commutation, a clamp engaging, a contact opening or
+    /// closing, a step of an input). The history is dropped as in [`Bdf::reinit`] — the
+    /// method restarts at order 1 from `y` and `y′ = f(t, y)` after the switch — but:
+    ///
+    /// * the first step is not chosen by the initial-step heuristic: it is the step the
+    ///   error control last asked for, limited to what order 1 allows with the curvature
+    ///   after the switch (the local error of an order-1 step is about `h²·‖y″‖/2`; `y″`
+    ///   from one evaluation of `f` a short way along `y′`, as CVODE's initial-step
+    ///   estimate does; the limit aims the error at a quarter of the tolerance) and to
+    ///   `h_max`; the next stop time or root bounds it as any step;
+    /// * the Jacobian and the factorised iteration matrix are kept (the next rebuild of
+    ///   the matrix reuses the Jacobian in hand once); a Newton failure refreshes them.
+    ///
+    /// With algebraic unknowns (`M` diagonal with zeros) they are solved again
+    /// consistently as in [`Bdf::reinit`] (a switch may move them), which costs a
+    /// Jacobian. Before the first accepted step, with a non-diagonal `M`, or when the
+    /// mass matrix changed, this is [`Bdf::reinit`].
+    ///
+    /// **Invariant:** the caller guarantees that `y` is the solution at `t`: the state
+    /// before the event, or one that differs from it only in components held constant
+    /// between events or by a whole period of a wrapped angle. A state that jumps
+    /// physically (a reset, a bounce) needs [`Bdf::reinit`]: the step size taken from the
+    /// history would then be that of a different trajectory.
+    pub fn restart_after_switch(&mut self, t: f64, y: &[f64]) -> Result<(), SolverError> {
+        self.check_restart_point(t, y)?;
+        if self.refresh_mass(t)?
+            || self.core.nst == 0
+            || !(self.core.h_free > 0.0)
+            || matches!(self.mass, Mass::General(_))
+        {
+            return self.reinit(t, y);
+        }
+        let h_asked = self.core.h_free.min(self.options.h_max);
+        let fired = self.fired_at(t);
+        self.core.tn = t;
+        self.core.yy.copy_from_slice(y);
+        crate::init::consistent_values(self)?;
+        if !matches!(self.mass, Mass::Identity) {
+            self.ls.jac_valid = false;
+            self.ls.lu_valid = false;
+        }
+        let h = self.switch_step(t, h_asked);
+        self.core.reset_history();
+        let hmin = 100.0 * f64::EPSILON * t.abs().max(f64::MIN_POSITIVE);
+        if h.is_finite() && h > 10.0 * hmin {
+            self.core.set_h0(h);
+        }
+        self.ls.reuse_jac = self.ls.jac_valid;
+        self.stats.current_order = 1;
+        self.stats.current_step = 0.0;
+        crate::roots::init_roots(self, t, fired.as_deref())
+    }
+
+    /// The first order-1 step after a switch: `h_asked`, or less where the curvature
+    /// `‖y″‖` (weighted RMS over the differential unknowns, from `f` at
+    /// `(t + δ, y + δ·y′)`, `δ = h_asked/100`) makes `h²·‖y″‖/2` exceed a quarter. `NaN`
+    /// when `f` is not finite there (the initial-step heuristic then chooses).
+    fn switch_step(&mut self, t: f64, h_asked: f64) -> f64 {
+        let dt = 0.01 * h_asked;
+        for i in 0..self.n {
+            self.w.yint[i] = self.core.yy[i] + dt * self.core.yp[i];
+        }
+        self.stats.rhs_evaluations += 1;
+        self.system.rhs(t + dt, &self.w.yint, &mut self.w.f);
+        for i in 0..self.n {
+            let d = match &self.mass {
+                Mass::Diagonal(d) => d[i],
+                _ => 1.0,
+            };
+            self.w.delta[i] = if d == 0.0 {
+                0.0
+            } else {
+                (self.w.f[i] / d - self.core.yp[i]) / dt
+            };
+        }
+        let curvature = wrms(&self.w.delta, &self.w.ewt);
+        if !curvature.is_finite() {
+            return f64::NAN;
+        }
+        if curvature * h_asked * h_asked > 0.5 {
+            (0.5 / curvature).sqrt()
+        } else {
+            h_asked
+        }
+    }
+
+    /// Goes on after an event that leaves `f` on the trajectory unchanged (only the
+    /// caller's outputs switch there), keeping the history, order, step and iteration
+    /// matrix: `y` may differ from [`Bdf::y`] only in components held constant between
+    /// events or by a whole period of a wrapped angle (plus a placement on the event
+    /// surface), and the difference is added to the history's current value, which
+    /// leaves its differences — the derivatives — as they are. The root functions take
+    /// their reference signs again as after a restart. Anywhere but at the current time,
+    /// or before the first step, this is [`Bdf::restart_after_switch`].
+    pub fn continue_after_event(&mut self, t: f64, y: &[f64]) -> Result<(), SolverError> {
+        self.check_restart_point(t, y)?;
+        if t != self.core.tn || self.core.nst == 0 || self.refresh_mass(t)? {
+            return self.restart_after_switch(t, y);
+        }
+        let fired = self.fired_at(t);
+        for (i, &v) in y.iter().enumerate() {
+            self.core.phi[i] += v - self.core.yy[i];
+        }
+        self.core.yy.copy_from_slice(y);
+        crate::roots::init_roots(self, t, fired.as_deref())
+    }
+
+    /// Validates a restart point `(t, y)`.
+    fn check_restart_point(&self, t: f64, y: &[f64]) -> Result<(), SolverError> {
         if !t.is_finite() {
             return Err(invalid(
                 self.core.tn,
@@ -424,32 +552,40 @@ impl<S: DaeSystem> Bdf<S> {
                 format!("system size changed from {} to {n2}", self.n),
             ));
         }
+        Ok(())
+    }
+
+    /// Takes the system's mass matrix again; returns whether it changed.
+    fn refresh_mass(&mut self, t: f64) -> Result<bool, SolverError> {
         let mass = Mass::from_system(self.system.mass(), self.n, t)?;
-        if mass != self.mass {
-            // refresh M values on the (unchanged) pattern
-            let entries = mass.entries(self.n);
-            let mut m_vals = vec![0.0; self.lin.csc.nnz()];
-            for &(r, c, v) in &entries {
-                match self.lin.csc.find(r, c) {
-                    Some(k) => m_vals[k] += v,
-                    None => {
-                        return Err(invalid(
-                            t,
-                            format!("new mass matrix entry ({r}, {c}) outside the pattern"),
-                        ))
-                    }
+        if mass == self.mass {
+            return Ok(false);
+        }
+        // refresh M values on the (unchanged) pattern
+        let entries = mass.entries(self.n);
+        let mut m_vals = vec![0.0; self.lin.csc.nnz()];
+        for &(r, c, v) in &entries {
+            match self.lin.csc.find(r, c) {
+                Some(k) => m_vals[k] += v,
+                None => {
+                    return Err(invalid(
+                        t,
+                        format!("new mass matrix entry ({r}, {c}) outside the pattern"),
+                    ))
                 }
             }
-            self.lin.m_vals = m_vals;
-            self.mass = mass;
         }
-        let fired: Option<Vec<usize>> = match &self.roots.last_root {
+        self.lin.m_vals = m_vals;
+        self.mass = mass;
+        Ok(true)
+    }
+
+    /// The root functions that fired at `t`, if the last located root is at `t`.
+    fn fired_at(&self, t: f64) -> Option<Vec<usize>> {
+        match &self.roots.last_root {
             Some((tr, f)) if *tr == t => Some(f.clone()),
             _ => None,
-        };
-        self.core.tn = t;
-        self.core.yy.copy_from_slice(y);
-        self.initialise(fired.as_deref(), None)
+        }
     }
 
     /// Dense output at `t` within the last step.
@@ -632,6 +768,7 @@ impl<S: DaeSystem> Bdf<S> {
             let tn = self.core.tn;
             let hmin = 100.0 * f64::EPSILON * tn.abs().max(f64::MIN_POSITIVE);
             let remaining = t_stop - tn;
+            let h_attempt = self.core.hh;
             let mut landing = false;
             if self.core.hh >= remaining {
                 if remaining <= hmin {
@@ -683,6 +820,7 @@ impl<S: DaeSystem> Bdf<S> {
                         std::mem::swap(&mut self.core.yp, &mut self.w.ypnew);
                         self.core
                             .complete(t_new, &self.w.ee, &self.w.ewt, &mut self.w.delta, hmax);
+                        self.core.h_free = if landing { h_attempt } else { self.core.hh };
                         self.stats.steps += 1;
                         self.stats.current_order = self.core.kused;
                         self.stats.current_step = self.core.hused;
