@@ -15,12 +15,13 @@
 //!
 //! Defaults: 50,000 rpm, 120 s (the whole run-up behind the 60 s command ramp), 1 s drop.
 //!
-//! Figures with the defaults (Intel Xeon Processor, 2 cores): the run-up, 120 s
-//! simulated, takes 14.2 million steps and 422,743 events (six hall edges per
-//! revolution) in 154 s of wall time, passing 7,127 rpm at 8.56 s, 12,056 rpm at
-//! 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 27,490 steps and 45 events in
-//! 0.63 s. The run-up's cost is the restart of the integrator after every commutation
-//! event (about 33 steps and 19 Jacobian factorisations per event).
+//! Figures with the defaults (Intel(R) Xeon(R) Processor, 2 cores): the run-up, 120 s
+//! simulated, takes 4.25 million steps, 908,738 Jacobians and 422,743 events (six hall
+//! edges per revolution) in 33 s of wall time, passing 7,127 rpm at 8.56 s, 12,056 rpm
+//! at 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 26,907 steps and 45 events
+//! in 0.4 s. A commutation keeps the integrator's history (no derivative changes at a
+//! hall edge); restarting it from scratch at every edge took 14.2 million steps and
+//! 8.1 million Jacobians (154 s).
 
 use std::path::Path;
 use std::time::Instant;
