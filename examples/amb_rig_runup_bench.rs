@@ -21,7 +21,8 @@
 //! at 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 26,907 steps and 45 events
 //! in 0.4 s. A commutation keeps the integrator's history (no derivative changes at a
 //! hall edge); restarting it from scratch at every edge took 14.2 million steps and
-//! 8.1 million Jacobians (154 s).
+//! 8.1 million Jacobians (202 s wall, 96.8 s CPU, against 33 s and 17.4 s, run side
+//! by side).
 
 use std::path::Path;
 use std::time::Instant;
