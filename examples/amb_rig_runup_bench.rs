@@ -9,7 +9,7 @@
 //! cargo run --release --example amb_rig_runup_bench [-- RPM_TARGET [STOP [DROP_STOP [PLOT_DIR]]]]
 //! ```
 //!
-//! With `PLOT_DIR`, writes `runup.svg` (speed, phase currents and the orbit at sensor A
+//! With `PLOT_DIR`, writes `runup.svg` (speed, motor loop current and the orbit at sensor A
 //! against time) and `drop_orbit.svg` (the journal orbits at both catchers in their
 //! clearance circle) there.
 //!
@@ -69,11 +69,30 @@ fn trace(out: &TimeSeries, name: &str, scale: f64) -> Vec<(f64, f64)> {
 fn plot_runup(out: &TimeSeries, path: &Path) -> Result<(), String> {
     let speed = Chart::new("Run-up: spin speed", "time (s)", "speed (rpm)")
         .series("speed", trace(out, "speed", 30.0 / std::f64::consts::PI));
-    let mut currents = Chart::new("Motor phase currents", "time (s)", "current (A)");
-    for k in 1..=3 {
-        let name = format!("phaseCurrent[{k}]");
-        currents = currents.series(&name, trace(out, &name, 1.0));
-    }
+    // The three phase currents alternate at the electrical frequency (up to 833 Hz), so
+    // over the run-up each is a solid band that hides the other two; the conducting
+    // loop current, the largest phase current in magnitude, shows what the drive does.
+    let phases: Vec<&[f64]> = (1..=3)
+        .map(|k| out.column(&format!("phaseCurrent[{k}]")).unwrap_or(&[]))
+        .collect();
+    let loop_current: Vec<(f64, f64)> = out
+        .time
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let i_max = phases
+                .iter()
+                .filter_map(|c| c.get(i))
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            (*t, i_max)
+        })
+        .collect();
+    let currents = Chart::new(
+        "Motor loop current (the conducting pair's phase current)",
+        "time (s)",
+        "current (A)",
+    )
+    .series("|i|", envelope(&loop_current, 1500));
     let orbit = Chart::new("Orbit at sensor A", "time (s)", "displacement (µm)")
         .series("yA", trace(out, "sensorPosition[1]", 1e6))
         .series("zA", trace(out, "sensorPosition[3]", 1e6));
