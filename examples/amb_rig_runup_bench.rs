@@ -112,7 +112,8 @@ fn plot_drop(out: &TimeSeries, path: &Path) -> Result<(), String> {
         "y (µm)",
         "z (µm)",
     )
-    .series("clearance", circle);
+    // in contact the journal lies outside the circle by the contact penetration
+    .series("clearance c (beyond it: contact penetration)", circle);
     chart.size = (800, 800);
     for orbit in ["orbitA", "orbitB"] {
         let (y, z) = (
