@@ -209,8 +209,8 @@ pub trait Block: Send + Sync {
     }
 
     /// Fills one value per declared zero crossing ([`Interface::zero_crossings`]). At a
-    /// crossing the simulation stops, locates the time, and restarts the integrator (a
-    /// block's outputs may have a kink or jump there).
+    /// crossing the simulation stops, locates the time, handles the event and goes on
+    /// as [`Block::event_continuity`] allows.
     fn zero_crossings(&self, _t: f64, _x: &[f64], _u: &[f64], _g: &mut [f64]) {}
 
     /// Called at a located crossing of function `index`; may modify the block's states

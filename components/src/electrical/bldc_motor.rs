@@ -25,9 +25,10 @@
 //! negative anywhere outside it (six per electrical revolution, at 30°, 90°, …, 330°):
 //! the commutation instants are events, not a sampled switch, and a step that would
 //! carry the angle over several edges still shows a sign change (a periodic crossing
-//! function such as `sin(3·(θe − 30°))` would miss two edges in one step). At an edge the electrical
-//! angle is placed exactly on the edge (the root is located to the solver's root
-//! tolerance) and wrapped into [30°, 390°), so it stays bounded over any run. The
+//! function such as `sin(3·(θe − 30°))` would miss two edges in one step). At an edge
+//! the electrical angle is placed exactly on the edge (the root is located to the
+//! solver's root tolerance) and wrapped into [30°, 390°), so it stays bounded over any
+//! run. The
 //! direction of the new sector follows the sign of ω; at standstill no edge is crossed
 //! and the sector of the initial angle stays (stall torque with the right sign; an
 //! angle exactly on an edge takes the sector ahead of it).
