@@ -9,18 +9,20 @@
 //! cargo run --release --example amb_rig_runup_bench [-- RPM_TARGET [STOP [DROP_STOP [PLOT_DIR]]]]
 //! ```
 //!
-//! With `PLOT_DIR`, writes `runup.svg` (speed, phase currents and the orbit at sensor A
+//! With `PLOT_DIR`, writes `runup.svg` (speed, motor loop current and the orbit at sensor A
 //! against time) and `drop_orbit.svg` (the journal orbits at both catchers in their
 //! clearance circle) there.
 //!
 //! Defaults: 50,000 rpm, 120 s (the whole run-up behind the 60 s command ramp), 1 s drop.
 //!
-//! Figures with the defaults (Intel Xeon Processor, 2 cores): the run-up, 120 s
-//! simulated, takes 14.2 million steps and 422,743 events (six hall edges per
-//! revolution) in 154 s of wall time, passing 7,127 rpm at 8.56 s, 12,056 rpm at
-//! 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 27,490 steps and 45 events in
-//! 0.63 s. The run-up's cost is the restart of the integrator after every commutation
-//! event (about 33 steps and 19 Jacobian factorisations per event).
+//! Figures with the defaults (Intel(R) Xeon(R) Processor, 2 cores): the run-up, 120 s
+//! simulated, takes 4.25 million steps, 908,738 Jacobians and 422,743 events (six hall
+//! edges per revolution) in 33 s of wall time, passing 7,127 rpm at 8.56 s, 12,056 rpm
+//! at 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 26,907 steps and 45 events
+//! in 0.4 s. A commutation keeps the integrator's history (no derivative changes at a
+//! hall edge); restarting it from scratch at every edge took 14.2 million steps and
+//! 8.1 million Jacobians (202 s wall, 96.8 s CPU, against 33 s and 17.4 s, run side
+//! by side).
 
 use std::path::Path;
 use std::time::Instant;
@@ -67,11 +69,30 @@ fn trace(out: &TimeSeries, name: &str, scale: f64) -> Vec<(f64, f64)> {
 fn plot_runup(out: &TimeSeries, path: &Path) -> Result<(), String> {
     let speed = Chart::new("Run-up: spin speed", "time (s)", "speed (rpm)")
         .series("speed", trace(out, "speed", 30.0 / std::f64::consts::PI));
-    let mut currents = Chart::new("Motor phase currents", "time (s)", "current (A)");
-    for k in 1..=3 {
-        let name = format!("phaseCurrent[{k}]");
-        currents = currents.series(&name, trace(out, &name, 1.0));
-    }
+    // The three phase currents alternate at the electrical frequency (up to 833 Hz), so
+    // over the run-up each is a solid band that hides the other two; the conducting
+    // loop current, the largest phase current in magnitude, shows what the drive does.
+    let phases: Vec<&[f64]> = (1..=3)
+        .map(|k| out.column(&format!("phaseCurrent[{k}]")).unwrap_or(&[]))
+        .collect();
+    let loop_current: Vec<(f64, f64)> = out
+        .time
+        .iter()
+        .enumerate()
+        .map(|(i, t)| {
+            let i_max = phases
+                .iter()
+                .filter_map(|c| c.get(i))
+                .fold(0.0f64, |m, v| m.max(v.abs()));
+            (*t, i_max)
+        })
+        .collect();
+    let currents = Chart::new(
+        "Motor loop current (the conducting pair's phase current)",
+        "time (s)",
+        "current (A)",
+    )
+    .series("|i|", envelope(&loop_current, 1500));
     let orbit = Chart::new("Orbit at sensor A", "time (s)", "displacement (µm)")
         .series("yA", trace(out, "sensorPosition[1]", 1e6))
         .series("zA", trace(out, "sensorPosition[3]", 1e6));
@@ -91,7 +112,8 @@ fn plot_drop(out: &TimeSeries, path: &Path) -> Result<(), String> {
         "y (µm)",
         "z (µm)",
     )
-    .series("clearance", circle);
+    // in contact the journal lies outside the circle by the contact penetration
+    .series("clearance c (beyond it: contact penetration)", circle);
     chart.size = (800, 800);
     for orbit in ["orbitA", "orbitB"] {
         let (y, z) = (
