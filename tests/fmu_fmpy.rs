@@ -126,12 +126,52 @@ fn test_rig_fmu_is_valid_and_matches_spindle_simulate() {
     assert_eq!(d, 0.0, "FMU vs native: max relative difference {d:e}");
 }
 
+/// The largest difference of `columns` between two results at the times both have (the
+/// output grid; event instants differ between tolerances), relative to each column's
+/// largest magnitude in `reference_csv`.
+fn deviation_on_common_times(csv: &Path, reference_csv: &Path, columns: &[&str]) -> f64 {
+    let (h, rows) = read_csv(csv);
+    let (rh, rrows) = read_csv(reference_csv);
+    let col = |h: &[String], c: &str| h.iter().position(|x| x == c).unwrap();
+    let by_time: std::collections::HashMap<u64, usize> = rrows
+        .iter()
+        .enumerate()
+        .map(|(i, r)| (r[col(&rh, "time")].to_bits(), i))
+        .collect();
+    let pairs: Vec<(&Vec<f64>, &Vec<f64>)> = rows
+        .iter()
+        .filter_map(|r| {
+            by_time
+                .get(&r[col(&h, "time")].to_bits())
+                .map(|&i| (r, &rrows[i]))
+        })
+        .collect();
+    assert!(
+        pairs.len() >= 400,
+        "only {} common output times",
+        pairs.len()
+    );
+    let mut worst: f64 = 0.0;
+    for c in columns {
+        let (i, ri) = (col(&h, c), col(&rh, c));
+        let scale = rrows.iter().map(|r| r[ri].abs()).fold(0.0, f64::max);
+        let d = pairs
+            .iter()
+            .map(|(a, b)| (a[i] - b[ri]).abs())
+            .fold(0.0, f64::max);
+        worst = worst.max(d / scale);
+    }
+    worst
+}
+
 #[test]
 fn exact_stops_at_every_communication_point_match_native_to_1e_6() {
     // With SPINDLE_FMU_EXACT_STEPS set the runtime never integrates ahead: every
     // fmi2DoStep ends with an exact stop at t + h, the semantics any master gets as soon
     // as it interacts. That differs from the free-running native integration only by the
-    // integration error (Tolerance = 1e-8 in this model).
+    // integration error (Tolerance = 1e-8 in this model), so both are measured against a
+    // tight native reference (1e-12): the exact-stop result within 1e-6 of it, and the
+    // two runs apart by no more than their two errors together.
     let dir = scratch("fmpy-exact");
     let m = model("tests/models/fmu_test_rig.mo");
     let fmu = export(&dir, "rig", &[&m]);
@@ -139,10 +179,26 @@ fn exact_stops_at_every_communication_point_match_native_to_1e_6() {
     simulate_with_fmpy_env(&fmu, &fcsv, &[], &[("SPINDLE_FMU_EXACT_STEPS", "1")]);
     let ncsv = dir.join("native.csv");
     spindle_ok(&["simulate", &m, "--out", ncsv.to_str().unwrap()]);
-    let d = max_relative_difference(&fcsv, &ncsv, &["x", "v", "xf", "xd"]);
+    let rcsv = dir.join("reference.csv");
+    spindle_ok(&[
+        "simulate",
+        &m,
+        "--tol",
+        "1e-12",
+        "--out",
+        rcsv.to_str().unwrap(),
+    ]);
+    let columns = ["x", "v", "xf", "xd"];
+    let exact_error = deviation_on_common_times(&fcsv, &rcsv, &columns);
+    let native_error = deviation_on_common_times(&ncsv, &rcsv, &columns);
+    let d = max_relative_difference(&fcsv, &ncsv, &columns);
     assert!(
-        d <= 1e-6,
-        "exact stops vs native: max relative difference {d:e}"
+        exact_error <= 1e-6,
+        "exact stops vs the 1e-12 reference: max relative difference {exact_error:e}"
+    );
+    assert!(
+        d <= exact_error + native_error,
+        "exact stops vs native {d:e}: more than their errors {exact_error:e} + {native_error:e}"
     );
     assert!(
         d > 0.0,
