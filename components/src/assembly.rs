@@ -525,6 +525,17 @@ impl Assembly {
         Ok(())
     }
 
+    /// Adds an already-built block tagged with where it was declared (a block whose
+    /// interface comes from outside the library, such as an imported FMU).
+    pub fn add_block_tagged(
+        &mut self,
+        name: &str,
+        block: Box<dyn Block>,
+        tag: Tag,
+    ) -> Result<(), AssemblyError> {
+        self.add_instance(name, block, None, Some(tag))
+    }
+
     /// Builds a library block from user parameter values (SI; missing ones take their
     /// defaults; kinds, ranges and finiteness checked) and adds it.
     pub fn add_from_library(
@@ -2562,6 +2573,31 @@ impl System {
             );
         }
         changed
+    }
+
+    /// Sampled subsystems at `t` (see [`Block::advance_sampled`]): unless `start`, every
+    /// block is advanced to `t` first; then each is given its inputs evaluated with the
+    /// new outputs. Returns whether any block has something to sample (so the caller
+    /// knows to refresh the algebraic unknowns). The error names the instance.
+    pub fn sample_blocks(&mut self, t: f64, y: &[f64], start: bool) -> Result<bool, String> {
+        if !start {
+            for inst in &self.def.instances {
+                inst.block
+                    .advance_sampled(t)
+                    .map_err(|e| format!("{}: {e}", inst.name))?;
+            }
+        }
+        let t = self.block_time(t);
+        self.plan
+            .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
+        let mut any = false;
+        for (inst, bp) in self.def.instances.iter().zip(&self.plan.blocks) {
+            any |= inst
+                .block
+                .sample_inputs(t, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
+                .map_err(|e| format!("{}: {e}", inst.name))?;
+        }
+        Ok(any)
     }
 
     /// Which block instance owns global zero-crossing `index`, and its local index.

@@ -210,6 +210,23 @@ pub trait Block: Send + Sync {
     fn next_time_event(&self, _t: f64) -> Option<f64> {
         None
     }
+
+    /// For a sampled subsystem (an imported Co-Simulation FMU), at a time event `t`:
+    /// advance its discrete state to `t` from the inputs it sampled at its previous
+    /// point, so that its outputs from `t` on are the new ones. Every block is advanced
+    /// before any is given new inputs (Jacobi order). Blocks whose point `t` is not
+    /// ignore it. An error stops the simulation with it.
+    fn advance_sampled(&self, _t: f64) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// For a sampled subsystem: its inputs `u` at `t`, at the start of a run (`start`)
+    /// and after every time event (once every block was advanced), for it to keep until
+    /// its next point. At the start it also initialises itself. Returns `true` for a
+    /// sampled subsystem (its outputs may have changed).
+    fn sample_inputs(&self, _t: f64, _u: &[f64], _start: bool) -> Result<bool, String> {
+        Ok(false)
+    }
 }
 
 impl dyn Block + '_ {

@@ -27,6 +27,8 @@ pub fn solver_options(system: &System, rtol: f64) -> Options {
 pub enum SimError {
     Solver(SolverError),
     InvalidRequest(String),
+    /// A sampled subsystem (an imported FMU) failed at a communication point.
+    Block(String),
 }
 
 impl fmt::Display for SimError {
@@ -34,6 +36,7 @@ impl fmt::Display for SimError {
         match self {
             SimError::Solver(e) => write!(f, "{e}"),
             SimError::InvalidRequest(m) => f.write_str(m),
+            SimError::Block(m) => f.write_str(m),
         }
     }
 }
@@ -153,9 +156,9 @@ impl Simulation {
     /// Starts at `t0` from the system's initial values (consistent initialisation of
     /// the algebraic unknowns is done here).
     pub fn new(system: System, t0: f64, options: Options) -> Result<Self, SimError> {
-        let y0 = system.initial_values_at(t0);
-        let n = system.size();
         let mut system = system;
+        let y0 = start_sampled(&mut system, t0)?;
+        let n = system.size();
         let next_ev = system.next_time_event(t0);
         system.set_time_event(next_ev);
         let bdf = Bdf::new(system, t0, &y0, options)?;
@@ -286,10 +289,16 @@ impl Simulation {
     /// announce the next one, then restart with the values after it.
     fn on_time_event(&mut self) -> Result<(), SimError> {
         let te = self.bdf.t();
+        // Sampled subsystems step here and then sample their inputs after the event.
+        self.ybuf.copy_from_slice(self.bdf.y());
+        self.bdf.system_mut().set_time_event(None);
+        self.bdf
+            .system_mut()
+            .sample_blocks(te, &self.ybuf, false)
+            .map_err(|e| SimError::Block(format!("at t = {te} s: {e}")))?;
         self.next_ev = self.bdf.system().next_time_event(te);
         let next = self.next_ev;
         self.bdf.system_mut().set_time_event(next);
-        self.ybuf.copy_from_slice(self.bdf.y());
         self.bdf.reinit(te, &self.ybuf)?;
         if self.record_events {
             self.events.push(EventRecord {
@@ -375,7 +384,7 @@ impl Simulation {
     /// Starts again at `t0` from the system's initial values (current inputs and
     /// parameters; statistics keep counting, the event log is cleared).
     pub fn reset(&mut self, t0: f64) -> Result<(), SimError> {
-        let y0 = self.bdf.system().initial_values_at(t0);
+        let y0 = start_sampled(self.bdf.system_mut(), t0)?;
         self.bdf.reinit(t0, &y0)?;
         self.t0 = t0;
         self.dirty = false;
@@ -563,4 +572,18 @@ impl Simulation {
     pub fn into_system(self) -> System {
         self.bdf.into_system()
     }
+}
+
+/// The initial values at `t0` after the sampled subsystems were initialised with their
+/// inputs there (their first outputs may change the algebraic unknowns).
+fn start_sampled(system: &mut System, t0: f64) -> Result<Vec<f64>, SimError> {
+    let y0 = system.initial_values_at(t0);
+    let sampled = system
+        .sample_blocks(t0, &y0, true)
+        .map_err(|e| SimError::Block(format!("at the start t = {t0} s: {e}")))?;
+    Ok(if sampled {
+        system.initial_values_at(t0)
+    } else {
+        y0
+    })
 }

@@ -188,6 +188,12 @@ impl Block for Shared {
     fn next_time_event(&self, t: f64) -> Option<f64> {
         self.0.next_time_event(t)
     }
+    fn advance_sampled(&self, t: f64) -> Result<(), String> {
+        self.0.advance_sampled(t)
+    }
+    fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
+        self.0.sample_inputs(t, u, start)
+    }
 }
 
 /// Lets a boxed block (e.g. from [`crate::library::instantiate`]) go where an
@@ -216,6 +222,12 @@ impl Block for Box<dyn Block> {
     }
     fn next_time_event(&self, t: f64) -> Option<f64> {
         (**self).next_time_event(t)
+    }
+    fn advance_sampled(&self, t: f64) -> Result<(), String> {
+        (**self).advance_sampled(t)
+    }
+    fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
+        (**self).sample_inputs(t, u, start)
     }
 }
 

@@ -7,6 +7,7 @@
 //! the variables' modelDescription names. A run that fails midway returns a
 //! [`RunError`] holding the rows recorded up to the failure.
 
+pub mod block;
 pub mod cs;
 pub mod inputs;
 pub mod me;
@@ -229,7 +230,7 @@ pub enum StartValue {
 }
 
 impl StartValue {
-    fn apply(&self, s: &Slave) -> Result<(), CallError> {
+    pub(crate) fn apply(&self, s: &Slave) -> Result<(), CallError> {
         match self {
             StartValue::Real(vr, x) => s.set_real(&[*vr], &[*x]),
             StartValue::Integer(vr, x) => s.set_integer(&[*vr], &[*x]),

@@ -25,6 +25,9 @@ use super::source::{SourceMap, Span};
 use super::suggest::did_you_mean;
 use crate::model::{Experiment, ModelParameter, Override};
 
+#[path = "fmu_block.rs"]
+mod fmu_block;
+
 /// Largest number of block instances (and of expanded connections) in one model.
 pub const MAX_INSTANCES: usize = 100_000;
 /// Deepest nesting of sub-models.
@@ -969,6 +972,9 @@ impl Elaborator<'_> {
         let errs = std::mem::take(&mut scope.errors);
         self.diags.extend(errs);
         let tname = c.type_name.name.clone();
+        if tname == crate::fmu_import::block::CO_SIMULATION {
+            return self.fmu_instance(c, prefixes, &mods, size);
+        }
         if let Some(ty) = self.catalog.find(&tname) {
             let ent = self.block_instances(c, prefixes, ty, &mods, size, scope);
             self.mark_calculated(c, prefixes, size, &mods_from_model);

@@ -1,0 +1,335 @@
+//! `Fmi.CoSimulation`: an imported Co-Simulation FMU as a block of a netlist, stepped
+//! as a sampled subsystem. At each communication point `t_k = t0 + k·h` (a time event)
+//! every FMU block first steps from `t_{k-1}` to `t_k` with the inputs it sampled at
+//! `t_{k-1}` and reads its outputs (Jacobi order: all step before any is given new
+//! inputs), then samples its inputs at `t_k` from the system evaluated with the new
+//! outputs. Outputs are held constant between points (zero-order hold), so the FMU
+//! block has no feedthrough and the native blocks are integrated exactly in between.
+
+use std::sync::{Mutex, MutexGuard};
+
+use spindle_components::units::Dimension;
+use spindle_components::{Block, Feedthrough, Interface, ParamValue, Params, PortSpec};
+use spindle_fmi::description::{
+    Causality, ModelDescription, ScalarVariable, UnitDefinition, VariableType,
+};
+use spindle_fmi::import::{Fmu, Interface as FmiInterface, Slave};
+
+use super::StartValue;
+
+/// The class name of the block in netlists.
+pub const CO_SIMULATION: &str = "Fmi.CoSimulation";
+
+/// Communication points closer than this fraction of a step count as that point.
+const GRID_SLACK: f64 = 1e-9;
+
+/// How a port's values convert between the FMU's unit and SI: `si = factor·fmu + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Scale {
+    factor: f64,
+    offset: f64,
+}
+
+/// One FMU variable behind a port.
+#[derive(Clone, Debug)]
+struct Channel {
+    vr: u32,
+    kind: Kind,
+    scale: Scale,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Kind {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// What changes during a run.
+struct State {
+    slave: Slave,
+    initialised: bool,
+    t0: f64,
+    /// Index of the last communication point reached.
+    k: u64,
+    outputs: Vec<f64>,
+}
+
+/// An imported Co-Simulation FMU as a block.
+pub struct CoSimulationBlock {
+    interface: Interface,
+    step: f64,
+    inputs: Vec<Channel>,
+    outputs: Vec<Channel>,
+    start_values: Vec<StartValue>,
+    state: Mutex<State>,
+}
+
+/// The FMU's dimension of a unit: from its `UnitDefinitions` (with the factor and offset
+/// to SI), else the unit name read as a Spindle unit; no unit is unchecked.
+fn port_unit(md: &ModelDescription, v: &ScalarVariable) -> Result<(String, Scale), String> {
+    let identity = Scale {
+        factor: 1.0,
+        offset: 0.0,
+    };
+    let VariableType::Real {
+        unit: Some(unit), ..
+    } = &v.ty
+    else {
+        return Ok((String::new(), identity));
+    };
+    if let Some(def) = md.unit_definitions.iter().find(|u| &u.name == unit) {
+        return Ok((dimension_of(def)?.si_string(), scale_of(def)));
+    }
+    Dimension::parse(unit)
+        .map(|d| (d.si_string(), identity))
+        .map_err(|e| {
+            format!(
+                "variable {:?}: unit {unit:?} is neither in the FMU's UnitDefinitions nor an SI unit ({e})",
+                v.name
+            )
+        })
+}
+
+fn dimension_of(def: &UnitDefinition) -> Result<Dimension, String> {
+    // FMI orders the base units kg, m, s, A, K, mol, cd, rad; a radian is dimensionless.
+    let [kg, m, s, a, k, mol, cd, _rad] = def.base;
+    let mut d = [0i8; 7];
+    for (slot, e) in d.iter_mut().zip([m, kg, s, a, k, mol, cd]) {
+        *slot = i8::try_from(e)
+            .map_err(|_| format!("unit {:?}: exponent {e} out of range", def.name))?;
+    }
+    Ok(Dimension(d))
+}
+
+fn scale_of(def: &UnitDefinition) -> Scale {
+    Scale {
+        factor: def.factor,
+        offset: def.offset,
+    }
+}
+
+fn kind_of(v: &ScalarVariable) -> Option<Kind> {
+    match v.ty {
+        VariableType::Real { .. } => Some(Kind::Real),
+        VariableType::Integer { .. } => Some(Kind::Integer),
+        VariableType::Boolean { .. } => Some(Kind::Boolean),
+        VariableType::String { .. } => None,
+    }
+}
+
+/// The SI start value of a port (outputs before initialisation, unconnected inputs).
+fn start_of(v: &ScalarVariable, scale: Scale) -> f64 {
+    let raw = match &v.ty {
+        VariableType::Real { start, .. } => start.unwrap_or(0.0),
+        VariableType::Integer { start } => f64::from(start.unwrap_or(0)),
+        VariableType::Boolean { start } => f64::from(u8::from(start.unwrap_or(false))),
+        VariableType::String { .. } => 0.0,
+    };
+    scale.factor * raw + scale.offset
+}
+
+fn ports(
+    md: &ModelDescription,
+    causality: Causality,
+) -> Result<(Vec<PortSpec>, Vec<Channel>), String> {
+    let mut specs = Vec::new();
+    let mut channels = Vec::new();
+    for v in md.variables.iter().filter(|v| v.causality == causality) {
+        let Some(kind) = kind_of(v) else {
+            return Err(format!(
+                "{causality} {:?} is a String: only Real, Integer and Boolean ports are supported",
+                v.name
+            ));
+        };
+        let (unit, scale) = port_unit(md, v)?;
+        let description = v.description.clone().unwrap_or_else(|| match kind {
+            Kind::Real => format!("FMU {causality} {}", v.name),
+            Kind::Integer => format!("FMU {causality} {} (Integer)", v.name),
+            Kind::Boolean => format!("FMU {causality} {} (Boolean, 0/1)", v.name),
+        });
+        let mut spec = PortSpec::scalar(&v.name, &unit, &description);
+        if causality == Causality::Input {
+            spec = spec.with_default(start_of(v, scale));
+        }
+        specs.push(spec);
+        channels.push(Channel {
+            vr: v.value_reference,
+            kind,
+            scale,
+        });
+    }
+    Ok((specs, channels))
+}
+
+/// A netlist value for an FMU variable, typed by it.
+pub fn start_value(v: &ScalarVariable, value: &ParamValue) -> Result<StartValue, String> {
+    let vr = v.value_reference;
+    let number = match value {
+        ParamValue::Real(x) if x.is_finite() => *x,
+        ParamValue::Bool(b) => f64::from(u8::from(*b)),
+        _ => return Err("expected a finite number or a Boolean".into()),
+    };
+    Ok(match v.ty {
+        VariableType::Real { .. } => StartValue::Real(vr, number),
+        VariableType::Integer { .. } if number.fract() == 0.0 && number.abs() < 2.0e9 => {
+            StartValue::Integer(vr, number as i32)
+        }
+        VariableType::Integer { .. } => return Err(format!("{number} is not an Integer")),
+        VariableType::Boolean { .. } => StartValue::Boolean(vr, number != 0.0),
+        VariableType::String { .. } => return Err("String variables cannot be set".into()),
+    })
+}
+
+impl CoSimulationBlock {
+    /// Instantiates `fmu` as instance `name` communicating every `step` seconds, with
+    /// the given start values (parameters) applied before each initialisation.
+    pub fn new(
+        fmu: &Fmu,
+        name: &str,
+        step: f64,
+        params: Params,
+        start_values: Vec<StartValue>,
+    ) -> Result<Self, String> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(format!("communicationStep must be positive, not {step}"));
+        }
+        let md = &fmu.description;
+        let (in_specs, inputs) = ports(md, Causality::Input)?;
+        let (out_specs, outputs) = ports(md, Causality::Output)?;
+        let initial: Vec<f64> = md
+            .variables
+            .iter()
+            .filter(|v| v.causality == Causality::Output)
+            .zip(&outputs)
+            .map(|(v, c)| start_of(v, c.scale))
+            .collect();
+        let slave = fmu
+            .instantiate_as(name, FmiInterface::CoSimulation, false)
+            .map_err(|e| e.to_string())?;
+        let interface = Interface::new(CO_SIMULATION, &params)
+            .with_inputs(in_specs)
+            .with_outputs(out_specs);
+        Ok(Self {
+            interface,
+            step,
+            inputs,
+            outputs,
+            start_values,
+            state: Mutex::new(State {
+                slave,
+                initialised: false,
+                t0: 0.0,
+                k: 0,
+                outputs: initial,
+            }),
+        })
+    }
+
+    fn state(&self) -> MutexGuard<'_, State> {
+        // A panic cannot happen while the lock is held (every FFI error is a value),
+        // so a poisoned lock still holds consistent data.
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn point(&self, s: &State, k: u64) -> f64 {
+        s.t0 + k as f64 * self.step
+    }
+
+    fn initialise(&self, s: &mut State, t0: f64, u: &[f64]) -> Result<(), String> {
+        let e = |e: spindle_fmi::import::CallError| e.to_string();
+        if s.initialised {
+            s.slave.reset().map_err(e)?;
+        }
+        s.initialised = false;
+        s.slave.setup_experiment(None, t0, None).map_err(e)?;
+        for v in &self.start_values {
+            v.apply(&s.slave).map_err(e)?;
+        }
+        s.slave.enter_initialization_mode().map_err(e)?;
+        self.set_inputs(&s.slave, u).map_err(e)?;
+        s.slave.exit_initialization_mode().map_err(e)?;
+        s.initialised = true;
+        s.t0 = t0;
+        s.k = 0;
+        self.read_outputs(s).map_err(e)
+    }
+
+    fn set_inputs(&self, slave: &Slave, u: &[f64]) -> Result<(), spindle_fmi::import::CallError> {
+        for (c, &x) in self.inputs.iter().zip(u) {
+            let raw = (x - c.scale.offset) / c.scale.factor;
+            match c.kind {
+                Kind::Real => slave.set_real(&[c.vr], &[raw])?,
+                // Saturating conversion: a NaN or huge input cannot crash the cast.
+                Kind::Integer => slave.set_integer(&[c.vr], &[raw.round() as i32])?,
+                Kind::Boolean => slave.set_boolean(&[c.vr], &[raw != 0.0])?,
+            }
+        }
+        Ok(())
+    }
+
+    fn read_outputs(&self, s: &mut State) -> Result<(), spindle_fmi::import::CallError> {
+        for (c, y) in self.outputs.iter().zip(s.outputs.iter_mut()) {
+            let raw = match c.kind {
+                Kind::Real => s.slave.get_real(&[c.vr])?[0],
+                Kind::Integer => f64::from(s.slave.get_integer(&[c.vr])?[0]),
+                Kind::Boolean => f64::from(u8::from(s.slave.get_boolean(&[c.vr])?[0])),
+            };
+            *y = c.scale.factor * raw + c.scale.offset;
+        }
+        Ok(())
+    }
+}
+
+impl Block for CoSimulationBlock {
+    fn interface(&self) -> &Interface {
+        &self.interface
+    }
+
+    fn feedthrough(&self) -> Feedthrough {
+        Feedthrough::None
+    }
+
+    fn outputs_eval(&self, _t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
+        y.copy_from_slice(&self.state().outputs);
+    }
+
+    fn next_time_event(&self, t: f64) -> Option<f64> {
+        let s = self.state();
+        if !s.initialised {
+            return None;
+        }
+        let mut k = ((t - s.t0) / self.step).floor().max(0.0) as u64;
+        while self.point(&s, k) <= t + GRID_SLACK * self.step {
+            k += 1;
+        }
+        Some(self.point(&s, k))
+    }
+
+    fn advance_sampled(&self, t: f64) -> Result<(), String> {
+        let mut s = self.state();
+        if !s.initialised {
+            return Ok(());
+        }
+        let next = self.point(&s, s.k + 1);
+        if (t - next).abs() > GRID_SLACK * self.step {
+            return Ok(());
+        }
+        let from = self.point(&s, s.k);
+        s.slave
+            .do_step(from, next - from)
+            .map_err(|e| e.to_string())?;
+        s.k += 1;
+        self.read_outputs(&mut s).map_err(|e| e.to_string())
+    }
+
+    fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
+        let mut s = self.state();
+        if start {
+            self.initialise(&mut s, t, u)?;
+        } else if (t - self.point(&s, s.k)).abs() <= GRID_SLACK * self.step {
+            self.set_inputs(&s.slave, u).map_err(|e| e.to_string())?;
+        }
+        Ok(true)
+    }
+}

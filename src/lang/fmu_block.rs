@@ -1,0 +1,184 @@
+//! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`:
+//! an imported FMU as a block instance. The FMU is loaded here (its path relative to
+//! the model file), its inputs and outputs become the ports, and every other modifier
+//! names an FMU variable to set before initialisation.
+
+use std::path::PathBuf;
+
+use spindle_components::{Block, Dimension, ParamValue, Params};
+use spindle_fmi::description::Causality;
+use spindle_fmi::import::Fmu;
+
+use super::*;
+use crate::fmu_import::block::{self as fmu_block, CoSimulationBlock, CO_SIMULATION};
+
+const FILE: &str = "fmu";
+const STEP: &str = "communicationStep";
+
+impl Elaborator<'_> {
+    /// One `Fmi.CoSimulation` instance (arrays of FMU blocks are not supported).
+    pub(super) fn fmu_instance(
+        &mut self,
+        c: &ComponentDecl,
+        prefixes: &[String],
+        mods: &[(Modifier, Value)],
+        size: Option<usize>,
+    ) -> Entity {
+        if size.is_some() {
+            self.err(
+                c.name.span,
+                format!("an {CO_SIMULATION} block cannot be an array"),
+                None,
+            );
+            return Entity::Broken;
+        }
+        let name = Self::instance_keys(prefixes, &c.name.name, None).remove(0);
+        match self.build_fmu_block(c, &name, mods) {
+            Some(block) => {
+                let tag = self.tag(c.name.span);
+                let inputs = block.interface().inputs.clone();
+                let outputs = block.interface().outputs.clone();
+                let params = block.interface().params.values.clone();
+                if let Err(e) = self.asm.add_block_tagged(&name, Box::new(block), tag) {
+                    self.err(c.name.span, e.to_string(), None);
+                    return Entity::Broken;
+                }
+                self.blocks.push(FlatBlock {
+                    name: name.clone(),
+                    type_name: CO_SIMULATION.to_string(),
+                    description: c.description.clone(),
+                    params,
+                    specs: Vec::new(),
+                    inputs,
+                    outputs,
+                    span: c.name.span,
+                    param_spans: BTreeMap::new(),
+                });
+                Entity::Block {
+                    names: vec![Some(name)],
+                    array: false,
+                }
+            }
+            None => Entity::Broken,
+        }
+    }
+
+    fn build_fmu_block(
+        &mut self,
+        c: &ComponentDecl,
+        name: &str,
+        mods: &[(Modifier, Value)],
+    ) -> Option<CoSimulationBlock> {
+        let find = |key: &str| mods.iter().find(|(m, _)| m.name.name == key);
+        let Some((file_mod, file_val)) = find(FILE) else {
+            self.err(
+                c.name.span,
+                format!("{CO_SIMULATION} needs `{FILE} = \"file.fmu\"`"),
+                None,
+            );
+            return None;
+        };
+        let Val::Str(file) = &file_val.v else {
+            self.err(
+                file_mod.value.span,
+                format!("`{FILE}` must be a string (the FMU's path)"),
+                None,
+            );
+            return None;
+        };
+        let path = match &self.search_dir {
+            Some(dir) => dir.join(file),
+            None => PathBuf::from(file),
+        };
+        let step = match find(STEP) {
+            None => {
+                self.err(
+                    c.name.span,
+                    format!("{CO_SIMULATION} needs `{STEP} = <time>`"),
+                    None,
+                );
+                return None;
+            }
+            Some((m, v)) => match (&v.v, v.dim) {
+                (Val::Num(h), None) => *h,
+                (Val::Num(h), Some(d)) if d == Dimension::TIME => *h,
+                _ => {
+                    self.err(m.value.span, format!("`{STEP}` must be a time in s"), None);
+                    return None;
+                }
+            },
+        };
+        let fmu = match Fmu::load(&path) {
+            Ok(f) => f,
+            Err(e) => {
+                self.err(file_mod.value.span, e.to_string(), None);
+                return None;
+            }
+        };
+        let mut params = Params::new();
+        params.values.insert(STEP.into(), ParamValue::Real(step));
+        let mut start_values = Vec::new();
+        let mut ok = true;
+        for (m, v) in mods
+            .iter()
+            .filter(|(m, _)| m.name.name != FILE && m.name.name != STEP)
+        {
+            match self.fmu_start_value(&fmu, m, v) {
+                Ok((sv, p)) => {
+                    params.values.insert(m.name.name.clone(), p);
+                    start_values.push(sv);
+                }
+                Err((msg, help)) => {
+                    self.err(m.name.span, msg, help);
+                    ok = false;
+                }
+            }
+        }
+        if !ok {
+            return None;
+        }
+        match CoSimulationBlock::new(&fmu, name, step, params, start_values) {
+            Ok(b) => Some(b),
+            Err(e) => {
+                self.err(c.name.span, format!("{}: {e}", path.display()), None);
+                None
+            }
+        }
+    }
+
+    /// The start value of the FMU variable a modifier names.
+    #[allow(clippy::type_complexity)]
+    fn fmu_start_value(
+        &self,
+        fmu: &Fmu,
+        m: &Modifier,
+        v: &Value,
+    ) -> Result<(crate::fmu_import::StartValue, ParamValue), (String, Option<String>)> {
+        let md = &fmu.description;
+        let Some(var) = md.variable(&m.name.name) else {
+            let help = did_you_mean(
+                &m.name.name,
+                md.variables
+                    .iter()
+                    .filter(|v| v.causality == Causality::Parameter)
+                    .map(|v| v.name.as_str()),
+            );
+            return Err((format!("the FMU has no variable `{}`", m.name.name), help));
+        };
+        if var.causality != Causality::Parameter {
+            return Err((
+                format!(
+                    "`{}` is an FMU {} variable: only parameters can be set",
+                    var.name, var.causality
+                ),
+                None,
+            ));
+        }
+        let value = v
+            .to_param()
+            .ok_or_else(|| (format!("`{}` needs a number or a Boolean", var.name), None))?;
+        let sv = fmu_block::start_value(var, &value)
+            .map_err(|e| (format!("`{}`: {e}", var.name), None))?;
+        Ok((sv, value))
+    }
+}
