@@ -130,6 +130,9 @@ pub fn report(flat: &crate::lang::FlatModel, system: &spindle_components::System
                 );
             }
         }
+        if b.specs.is_empty() {
+            external_interface(&mut s, b);
+        }
     }
     let io = |s: &mut String, title: &str, v: &[crate::lang::elaborate::FlatIo]| {
         let _ = writeln!(s, "\n{title} ({}):", v.len());
@@ -193,4 +196,24 @@ pub fn run(a: CheckArgs) -> Result<(), CliError> {
     let (flat, system) = crate::lang::load(&name, &text, dir, &overrides)?;
     print!("{}", report(&flat, &system));
     Ok(())
+}
+
+/// A block whose interface comes from outside the library (an imported FMU): the values
+/// it was given, then its ports, which only it knows.
+fn external_interface(s: &mut String, b: &crate::lang::elaborate::FlatBlock) {
+    for (name, v) in &b.params {
+        let _ = writeln!(s, "{}", value_line(6, name, v, ""));
+    }
+    let ports = [("input", &b.inputs), ("output", &b.outputs)];
+    for (kind, list) in ports {
+        for p in list.iter() {
+            let _ = writeln!(
+                s,
+                "      {kind} {}{}  {}",
+                p.name,
+                unit_suffix(&p.unit),
+                p.description
+            );
+        }
+    }
 }

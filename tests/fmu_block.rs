@@ -1,0 +1,175 @@
+//! `Fmi.CoSimulation` blocks: Spindle-exported FMUs imported back into netlists
+//! (tests/models/fmu_block/) reproduce the all-native runs within the communication
+//! step's error, which is first order in the step (zero-order hold of the outputs, inputs
+//! sampled): halving the step halves the error.
+
+mod fmu_common;
+mod venv_common;
+
+use std::path::Path;
+
+use fmu_common::{export, read_csv, scratch, spindle, spindle_ok};
+
+const MODELS: &str = "tests/models/fmu_block";
+
+/// A scratch directory holding the test models and `<name>.fmu` exported from them.
+fn setup(test: &str, fmus: &[&str]) -> std::path::PathBuf {
+    let dir = scratch(test);
+    for e in std::fs::read_dir(Path::new(fmu_common::WORKSPACE).join(MODELS)).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    for name in fmus {
+        let model = dir.join(format!("{name}.mo"));
+        export(&dir, name, &[model.to_str().unwrap()]);
+    }
+    dir
+}
+
+/// `x` of a model's run, one value per time (the first row at a repeated event time).
+fn run_x(dir: &Path, model: &str, params: &[&str]) -> Vec<(f64, f64)> {
+    let out = dir.join(format!("{model}-{}.csv", params.join("_")));
+    let m = dir.join(format!("{model}.mo"));
+    let mut args = vec![
+        "simulate",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    for p in params {
+        args.extend(["-p", p]);
+    }
+    spindle_ok(&args);
+    let (header, rows) = read_csv(&out);
+    let col = header.iter().position(|h| h == "x").expect("column x");
+    let mut series: Vec<(f64, f64)> = Vec::new();
+    for r in rows {
+        if series.last().is_none_or(|(t, _)| *t != r[0]) {
+            series.push((r[0], r[col]));
+        }
+    }
+    series
+}
+
+/// Largest |imported − native| at the native run's output times.
+fn max_error(native: &[(f64, f64)], imported: &[(f64, f64)]) -> f64 {
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    for (t, x) in native {
+        if let Some((_, y)) = imported.iter().find(|(s, _)| (s - t).abs() < 1e-9) {
+            worst = worst.max((x - y).abs());
+            compared += 1;
+        }
+    }
+    assert!(
+        compared + 1 >= native.len(),
+        "only {compared} of {} times compared",
+        native.len()
+    );
+    worst
+}
+
+/// Errors at steps h and h/2: their ratio is about 2 (first order), and the error at h
+/// stays below the fraction `rel` of the response's peak.
+fn assert_first_order(dir: &Path, native: &str, imported: &str, h: f64, rel: f64) {
+    let reference = run_x(dir, native, &[]);
+    let peak = reference.iter().map(|(_, x)| x.abs()).fold(0.0, f64::max);
+    assert!(peak > 0.05, "the reference run moves: peak {peak}");
+    let coarse = max_error(&reference, &run_x(dir, imported, &[&format!("h={h}")]));
+    let fine = max_error(
+        &reference,
+        &run_x(dir, imported, &[&format!("h={}", h / 2.0)]),
+    );
+    println!("{imported}: error {coarse:.3e} at h = {h}, {fine:.3e} at h/2 (peak |x| {peak:.3})");
+    assert!(coarse < rel * peak, "error {coarse} at h = {h}");
+    let ratio = coarse / fine;
+    assert!(
+        (1.7..2.3).contains(&ratio),
+        "error ratio {ratio} on halving the step"
+    );
+}
+
+#[test]
+fn round_trip_driven_mass_spring_damper_is_first_order_in_the_step() {
+    let dir = setup("block-msd", &["DrivenMsd"]);
+    // The response's period is about 4.4 s: a hold of h = 4 ms on the output and on the
+    // sampled force is each off by about 2π·h/T ≈ 0.6 % of the amplitude.
+    assert_first_order(&dir, "MsdNative", "MsdImported", 4e-3, 0.03);
+}
+
+#[test]
+fn closed_loop_with_imported_controller_reproduces_the_native_loop() {
+    let dir = setup("block-loop", &["Controller", "DrivenMsd"]);
+    // The loop rings at about 3 Hz: a hold of 2 ms is about 4 % of its period; the delay
+    // it adds inside the loop stays within 5 % of the peak.
+    assert_first_order(&dir, "LoopNative", "LoopImported", 2e-3, 0.05);
+}
+
+#[test]
+fn unit_mismatch_on_an_fmu_port_is_a_located_error() {
+    let dir = setup("block-units", &["DrivenMsd"]);
+    let m = dir.join("UnitMismatch.mo");
+    let o = spindle(&["check", m.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("units differ") && err.contains("UnitMismatch.mo:8:3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bad_fmu_block_declarations_are_located_errors() {
+    let dir = setup("block-errors", &["DrivenMsd"]);
+    let cases = [
+        (
+            "fmu = \"missing.fmu\", communicationStep = 1e-3",
+            "missing.fmu",
+        ),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = 1e-3, mass = 2",
+            "no variable `mass`",
+        ),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = 1e-3, x = 2",
+            "only parameters",
+        ),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = -1",
+            "must be positive",
+        ),
+        ("fmu = \"DrivenMsd.fmu\"", "needs `communicationStep"),
+    ];
+    for (k, (mods, expected)) in cases.iter().enumerate() {
+        let text = format!(
+            "model Bad\n  Blocks.Sources.Constant force(k = 1) \"force\";\n  \
+             Fmi.CoSimulation plant({mods}) \"plant\";\n  output Real x \"position\";\n\
+             equation\n  connect(force.y, plant.F);\n  connect(plant.x, x);\nend Bad;\n"
+        );
+        let m = dir.join(format!("Bad{k}.mo"));
+        std::fs::write(&m, text).unwrap();
+        let o = spindle(&["check", m.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{mods}: accepted");
+        assert!(
+            err.contains(expected) && err.contains(&format!("Bad{k}.mo:3:")),
+            "{mods}: {err}"
+        );
+    }
+}
+
+#[test]
+fn check_lists_the_fmu_block_ports_with_their_units() {
+    let dir = setup("block-check", &["Controller"]);
+    let m = dir.join("LoopImported.mo");
+    let o = spindle_ok(&["check", m.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for line in [
+        "ctrl: Fmi.CoSimulation",
+        "input xRef [m]",
+        "input x [m]",
+        "output F [N]",
+    ] {
+        assert!(text.contains(line), "missing {line:?} in:\n{text}");
+    }
+}
