@@ -333,3 +333,97 @@ impl Block for CoSimulationBlock {
         Ok(true)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spindle_fmi::description::Variability;
+
+    fn real(name: &str, unit: Option<&str>) -> ScalarVariable {
+        ScalarVariable {
+            name: name.into(),
+            value_reference: 0,
+            description: None,
+            causality: Causality::Output,
+            variability: Variability::Continuous,
+            initial: None,
+            ty: VariableType::Real {
+                unit: unit.map(str::to_string),
+                start: Some(2.0),
+                derivative: None,
+                nominal: None,
+            },
+        }
+    }
+
+    fn description() -> ModelDescription {
+        let mut md = ModelDescription::new("M", "{0}");
+        md.unit_definitions = vec![
+            UnitDefinition {
+                name: "mm".into(),
+                base: [0, 1, 0, 0, 0, 0, 0, 0],
+                factor: 1e-3,
+                offset: 0.0,
+            },
+            UnitDefinition {
+                name: "degC".into(),
+                base: [0, 0, 0, 0, 1, 0, 0, 0],
+                factor: 1.0,
+                offset: 273.15,
+            },
+            UnitDefinition {
+                name: "rpm".into(),
+                base: [0, 0, -1, 0, 0, 0, 0, 1],
+                factor: std::f64::consts::PI / 30.0,
+                offset: 0.0,
+            },
+        ];
+        md
+    }
+
+    #[test]
+    fn defined_units_give_the_dimension_and_the_conversion_to_si() {
+        let md = description();
+        let (unit, scale) = port_unit(&md, &real("x", Some("mm"))).unwrap();
+        assert_eq!(Dimension::parse(&unit), Ok(Dimension::LENGTH));
+        assert_eq!(start_of(&real("x", Some("mm")), scale), 2e-3);
+        let (unit, scale) = port_unit(&md, &real("T", Some("degC"))).unwrap();
+        assert_eq!(Dimension::parse(&unit), Ok(Dimension::TEMPERATURE));
+        assert!((start_of(&real("T", Some("degC")), scale) - 275.15).abs() < 1e-12);
+        // The radian is dimensionless: rpm is a frequency.
+        let (unit, _) = port_unit(&md, &real("w", Some("rpm"))).unwrap();
+        assert_eq!(Dimension::parse(&unit), Ok(Dimension::TIME.powi(-1)));
+    }
+
+    #[test]
+    fn undefined_units_are_read_as_si_and_unknown_ones_refused() {
+        let md = description();
+        let (unit, scale) = port_unit(&md, &real("F", Some("N"))).unwrap();
+        assert_eq!(Dimension::parse(&unit), Dimension::parse("kg.m/s2"));
+        assert_eq!(scale.factor, 1.0);
+        assert_eq!(port_unit(&md, &real("y", None)).unwrap().0, "");
+        let e = port_unit(&md, &real("z", Some("furlong"))).unwrap_err();
+        assert!(e.contains("\"furlong\"") && e.contains("\"z\""), "{e}");
+    }
+
+    #[test]
+    fn netlist_values_are_typed_by_the_variable() {
+        let mut v = real("k", None);
+        assert_eq!(
+            start_value(&v, &ParamValue::Real(3.0)),
+            Ok(StartValue::Real(0, 3.0))
+        );
+        v.ty = VariableType::Integer { start: None };
+        assert_eq!(
+            start_value(&v, &ParamValue::Real(3.0)),
+            Ok(StartValue::Integer(0, 3))
+        );
+        assert!(start_value(&v, &ParamValue::Real(2.5)).is_err());
+        assert!(start_value(&v, &ParamValue::Real(f64::NAN)).is_err());
+        v.ty = VariableType::Boolean { start: None };
+        assert_eq!(
+            start_value(&v, &ParamValue::Bool(true)),
+            Ok(StartValue::Boolean(0, true))
+        );
+    }
+}
