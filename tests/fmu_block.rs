@@ -173,3 +173,60 @@ fn check_lists_the_fmu_block_ports_with_their_units() {
         assert!(text.contains(line), "missing {line:?} in:\n{text}");
     }
 }
+
+/// The Reference FMUs' Stair: an Integer output counting the seconds (1 on [0, 1), 2 on
+/// [1, 2), …), which ends the simulation itself at 9 s (`fmi2DoStep` returns
+/// `fmi2Discard` after that).
+fn stair_model(dir: &Path) -> std::path::PathBuf {
+    let fmu = Path::new(fmu_common::WORKSPACE).join("tests/data/fmus/reference-fmus/Stair.fmu");
+    std::fs::copy(fmu, dir.join("Stair.fmu")).unwrap();
+    let m = dir.join("StairImported.mo");
+    std::fs::write(
+        &m,
+        "model StairImported \"a counter FMU\"\n  \
+         Fmi.CoSimulation stair(fmu = \"Stair.fmu\", communicationStep = 0.1) \"counter\";\n  \
+         output Real counter \"count\";\nequation\n  connect(stair.counter, counter);\n  \
+         annotation(experiment(StopTime = 12, Interval = 0.5));\nend StairImported;\n",
+    )
+    .unwrap();
+    m
+}
+
+#[test]
+fn integer_output_is_held_between_communication_points() {
+    let dir = scratch("block-stair");
+    let m = stair_model(&dir);
+    let out = dir.join("stair.csv");
+    spindle_ok(&[
+        "simulate",
+        m.to_str().unwrap(),
+        "--stop",
+        "5",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let (header, rows) = read_csv(&out);
+    let col = header.iter().position(|h| h == "counter").unwrap();
+    for (t, expected) in [(0.5, 1.0), (1.5, 2.0), (3.5, 4.0), (4.5, 5.0)] {
+        let row = rows.iter().find(|r| (r[0] - t).abs() < 1e-9).unwrap();
+        assert_eq!(row[col], expected, "counter at t = {t}");
+    }
+}
+
+#[test]
+fn an_fmu_refusing_a_step_stops_the_run_with_the_time_and_the_function() {
+    let dir = scratch("block-stair-stop");
+    let m = stair_model(&dir);
+    let out = dir.join("stair.csv");
+    let o = spindle(&[
+        "simulate",
+        m.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    for part in ["at t = 9 s", "stair", "fmi2DoStep returned fmi2Discard"] {
+        assert!(err.contains(part), "missing {part:?} in {err}");
+    }
+}
