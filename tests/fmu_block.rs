@@ -230,3 +230,23 @@ fn an_fmu_refusing_a_step_stops_the_run_with_the_time_and_the_function() {
         assert!(err.contains(part), "missing {part:?} in {err}");
     }
 }
+
+#[test]
+fn fmu_parameters_can_be_overridden_from_the_command_line() {
+    let dir = setup("block-override", &["DrivenMsd"]);
+    let native = run_x(&dir, "MsdNative", &["plant.m=4"]);
+    let imported = run_x(&dir, "MsdImported", &["plant.m=4", "h=0.002"]);
+    let as_given = run_x(&dir, "MsdImported", &["h=0.002"]);
+    let peak = native.iter().map(|(_, x)| x.abs()).fold(0.0, f64::max);
+    // Within the step's error of the heavier native plant, far from the lighter one.
+    assert!(max_error(&native, &imported) < 0.03 * peak);
+    assert!(max_error(&native, &as_given) > 0.3 * peak);
+    let o = spindle(&[
+        "check",
+        dir.join("MsdImported.mo").to_str().unwrap(),
+        "-p",
+        "plant.mass=4",
+    ]);
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no variable `mass`"));
+}

@@ -973,7 +973,7 @@ impl Elaborator<'_> {
         self.diags.extend(errs);
         let tname = c.type_name.name.clone();
         if tname == crate::fmu_import::block::CO_SIMULATION {
-            return self.fmu_instance(c, prefixes, &mods, size);
+            return self.fmu_instance(c, prefixes, &mods, size, scope);
         }
         if let Some(ty) = self.catalog.find(&tname) {
             let ent = self.block_instances(c, prefixes, ty, &mods, size, scope);

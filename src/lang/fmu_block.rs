@@ -23,6 +23,7 @@ impl Elaborator<'_> {
         prefixes: &[String],
         mods: &[(Modifier, Value)],
         size: Option<usize>,
+        scope: &mut Scope,
     ) -> Entity {
         if size.is_some() {
             self.err(
@@ -32,8 +33,10 @@ impl Elaborator<'_> {
             );
             return Entity::Broken;
         }
-        let name = Self::instance_keys(prefixes, &c.name.name, None).remove(0);
-        match self.build_fmu_block(c, &name, mods) {
+        let keys = Self::instance_keys(prefixes, &c.name.name, None);
+        let name = keys[0].clone();
+        let mods = self.with_overrides(&keys, mods, scope);
+        match self.build_fmu_block(c, &name, &mods) {
             Some(block) => {
                 let tag = self.tag(c.name.span);
                 let inputs = block.interface().inputs.clone();
@@ -61,6 +64,52 @@ impl Elaborator<'_> {
             }
             None => Entity::Broken,
         }
+    }
+
+    /// The modifiers with `-p INSTANCE.NAME=VALUE` overrides applied (evaluated in the
+    /// enclosing model's scope), so that FMU parameters can be changed from outside.
+    fn with_overrides(
+        &mut self,
+        keys: &[String],
+        mods: &[(Modifier, Value)],
+        scope: &mut Scope,
+    ) -> Vec<(Modifier, Value)> {
+        let mut out = mods.to_vec();
+        let mut found: Vec<(String, Expr)> = Vec::new();
+        for o in self.overrides.iter_mut() {
+            let Some(param) = keys
+                .iter()
+                .find_map(|k| o.path.strip_prefix(k.as_str())?.strip_prefix('.'))
+            else {
+                continue;
+            };
+            if param.is_empty() || param.contains('.') || param == FILE {
+                continue;
+            }
+            o.used = true;
+            found.push((param.to_string(), o.expr.clone()));
+        }
+        for (param, expr) in found {
+            let value = match eval(&expr, scope, &self.sm) {
+                Ok(v) => v,
+                Err(d) => {
+                    self.push(d);
+                    continue;
+                }
+            };
+            let modifier = Modifier {
+                each: false,
+                name: Ident {
+                    name: param.clone(),
+                    span: expr.span,
+                },
+                span: expr.span,
+                value: expr,
+            };
+            out.retain(|(m, _)| m.name.name != param);
+            out.push((modifier, value));
+        }
+        out
     }
 
     fn build_fmu_block(
