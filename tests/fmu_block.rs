@@ -250,3 +250,21 @@ fn fmu_parameters_can_be_overridden_from_the_command_line() {
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains("no variable `mass`"));
 }
+
+#[test]
+fn a_misspelt_fmu_block_type_suggests_it() {
+    let dir = scratch("block-typo");
+    let m = dir.join("Typo.mo");
+    std::fs::write(
+        &m,
+        "model Typo\n  Fmi.Cosimulation plant(fmu = \"x.fmu\", communicationStep = 1e-3) \"plant\";\nend Typo;\n",
+    )
+    .unwrap();
+    let o = spindle(&["check", m.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains("Fmi.CoSimulation") && err.contains("Typo.mo:2:3"),
+        "{err}"
+    );
+}

@@ -984,6 +984,7 @@ impl Elaborator<'_> {
             return self.sub_instances(c, prefixes, &def, &mods, &mods_from_model, size);
         }
         let mut cands = self.type_names.clone();
+        cands.push(crate::fmu_import::block::CO_SIMULATION.to_string());
         cands.extend(self.models.keys().cloned());
         let help = did_you_mean(&tname, cands.iter().map(String::as_str)).or_else(|| {
             Some("`spindle blocks` lists the library; a model `X` is looked for in this file and in `X.mo` next to it".into())
