@@ -25,6 +25,9 @@ use super::source::{SourceMap, Span};
 use super::suggest::did_you_mean;
 use crate::model::{Experiment, ModelParameter, Override};
 
+#[path = "fmu_block.rs"]
+mod fmu_block;
+
 /// Largest number of block instances (and of expanded connections) in one model.
 pub const MAX_INSTANCES: usize = 100_000;
 /// Deepest nesting of sub-models.
@@ -989,6 +992,9 @@ impl Elaborator<'_> {
         let errs = std::mem::take(&mut scope.errors);
         self.diags.extend(errs);
         let tname = c.type_name.name.clone();
+        if tname == crate::fmu_import::block::CO_SIMULATION {
+            return self.fmu_instance(c, prefixes, &mods, size, scope);
+        }
         if let Some(ty) = self.catalog.find(&tname) {
             let ent = self.block_instances(c, prefixes, ty, &mods, size, scope);
             self.mark_calculated(c, prefixes, size, &mods_from_model);
@@ -998,6 +1004,7 @@ impl Elaborator<'_> {
             return self.sub_instances(c, prefixes, &def, &mods, &mods_from_model, size);
         }
         let mut cands = self.type_names.clone();
+        cands.push(crate::fmu_import::block::CO_SIMULATION.to_string());
         cands.extend(self.models.keys().cloned());
         let help = did_you_mean(&tname, cands.iter().map(String::as_str)).or_else(|| {
             Some("`spindle blocks` lists the library; a model `X` is looked for in this file and in `X.mo` next to it".into())
