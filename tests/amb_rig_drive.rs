@@ -9,9 +9,14 @@
 //! into the catcher bearings. Checked: it never leaves the clearance circle by more than
 //! the contact law's penetration at the loads seen, the inner races spin up to rolling,
 //! and the energy the rotor and races lose equals the friction and contact-damping work
-//! (plus drag) within 1 %; the peak and mean contact loads and the whirl are printed
-//! with the thesis estimate m·c·ω²/2 per bearing.
+//! (plus drag) within 1 %; once both journals stay in contact the rotor whirls backward
+//! in the conical mode at a steady rate, and the contact loads are the steady-whirl
+//! demand of each rigid-body mode at the whirl rates the orbit shows (centripetal,
+//! gyroscopic and the bias-flux pull), within the friction and the non-circular orbit's
+//! radial acceleration. The per-bearing loads are printed beside the point-mass estimate
+//! and the thesis' m·c·ω²/2 per bearing.
 
+use std::f64::consts::PI;
 use std::path::Path;
 
 use spindle::model::{load_file, Override};
@@ -262,38 +267,255 @@ fn drop_into_the_catcher_bearings() {
         "energy lost {lost} J vs friction {friction} + damping {damping} + drag {drag} − control {control} J"
     );
 
-    // loads and whirl, reported: mean over the last half, whirl rate from the orbit
-    // angle at A
-    let half = out.time.partition_point(|t| *t < 0.5 * stop);
-    let (ya, za) = (col(&out, "orbitA[1]"), col(&out, "orbitA[2]"));
-    let mut turned = 0.0;
-    for k in half + 1..=last {
-        let d = za[k].atan2(ya[k]) - za[k - 1].atan2(ya[k - 1]);
-        turned += (d + std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI)
-            - std::f64::consts::PI;
-    }
-    let whirl = turned / (out.time[last] - out.time[half]);
+    println!("  energy lost {lost:.3} J; friction {friction:.3} J, damping {damping:.3} J, drag {drag:.3} J");
     let thesis = m * c * (rpm * RPM).powi(2) / 2.0;
-    println!(
-        "drop at {rpm} rpm: whirl {:.1} Hz ({:.2} × spin); m·c·ω²/2 = {:.0} N ({:.0} lbf) at the \
-         spin speed, {:.0} N at the whirl frequency",
-        whirl / (2.0 * std::f64::consts::PI),
-        whirl / (rpm * RPM),
-        thesis,
-        thesis / LBF,
-        m * c * whirl * whirl / 2.0
-    );
-    for (j, b) in cat.iter().enumerate() {
-        let f = col(&out, &format!("{b}.fContact"));
-        let mean = integral(&out, half, |k| f[k]) / (out.time[last] - out.time[half]);
-        println!("  {b}: peak {:.0} N, mean {:.0} N", f_peak[j], mean);
-    }
     assert!(
         (thesis / LBF - 563.0).abs() < 1.0,
         "thesis estimate {}",
         thesis / LBF
     );
-    println!("  energy lost {lost:.3} J; friction {friction:.3} J, damping {damping:.3} J, drag {drag:.3} J");
+    whirl_in_the_clearance(&out, stop, thesis);
+}
+
+/// 2-vectors in the bearing plane, (y, z).
+type V2 = (f64, f64);
+
+fn dot(a: V2, b: V2) -> f64 {
+    a.0 * b.0 + a.1 * b.1
+}
+
+fn unit(a: V2) -> V2 {
+    let r = a.0.hypot(a.1);
+    (a.0 / r, a.1 / r)
+}
+
+/// The orbit angle atan2(z, y) made continuous.
+fn unwrapped_angle(p: &[V2]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(p.len());
+    let mut prev = 0.0;
+    for (k, v) in p.iter().enumerate() {
+        let a = v.1.atan2(v.0);
+        let next = if k == 0 {
+            a
+        } else {
+            prev + (a - prev + PI).rem_euclid(2.0 * PI) - PI
+        };
+        out.push(next);
+        prev = next;
+    }
+    out
+}
+
+/// The first sample from which `f` stays positive to the end (contact without a
+/// bounce), if any.
+fn continuous_contact_from(f: &[f64]) -> Option<usize> {
+    let k = f.iter().rposition(|v| *v <= 0.0).map_or(0, |k| k + 1);
+    (k < f.len()).then_some(k)
+}
+
+/// The first sample, from `from` on in steps of `window`, after which the rate of
+/// `angle` over every window stays within `tol` (relative) of its mean to the end.
+fn steady_whirl_start(
+    time: &[f64],
+    angle: &[f64],
+    from: usize,
+    window: f64,
+    tol: f64,
+) -> Option<usize> {
+    let n = time.len();
+    let mut starts = vec![from];
+    while let Some(&k) = starts.last() {
+        let k1 = time.partition_point(|t| *t < time[k] + window);
+        if k1 >= n {
+            break;
+        }
+        starts.push(k1);
+    }
+    let rate = |k0: usize, k1: usize| (angle[k1] - angle[k0]) / (time[k1] - time[k0]);
+    (0..starts.len().saturating_sub(1))
+        .map(|i| starts[i])
+        .find(|&k0| {
+            let mean = rate(k0, n - 1);
+            starts
+                .windows(2)
+                .filter(|w| w[0] >= k0)
+                .all(|w| (rate(w[0], w[1]) - mean).abs() < tol * mean.abs())
+        })
+}
+
+/// Whirl in the clearance after the drop. The orbit is not one circular whirl: with both
+/// journals held on their catcher circles and LmA ≠ LmB, the rotor whirls backward in
+/// the conical mode (the tilt, journals nearly in antiphase) while its centre of gravity
+/// traces a rosette. The steady-whirl loads are therefore checked per rigid-body mode,
+/// over the span where both journals stay in contact (no bounce) and the conical whirl
+/// rate is steady:
+///
+/// ```text
+/// c.g.:  radial load  Σ Fn·(n·e)            = m·⟨R·φ̇²⟩ + ⟨F_mag·e⟩
+/// tilt:  radial moment Σ ±L·Fn·(n·e_θ)      = ⟨(It·ψ̇² − Ip·Ω·ψ̇)·Θ⟩ + ⟨M_mag·e_θ⟩
+/// ```
+///
+/// with R, φ the c.g. orbit radius and angle, Θ, ψ the tilt amplitude and angle, e and
+/// e_θ their radial directions, and the bias-flux pull of the unpowered bearings
+/// F_mag = Σ Ks·x (the coil currents are gone). What the steady form leaves out is
+/// the friction (measured from the friction torque, at most Σ|τ|/Rj of force) and the
+/// radial acceleration of a non-circular orbit, m·⟨R̈⟩ and It·⟨Θ̈⟩ (measured from the
+/// radius rates at the ends of the span): these make the tolerance.
+fn whirl_in_the_clearance(out: &TimeSeries, stop: f64, thesis: f64) {
+    const INCH: f64 = 0.0254;
+    const LB: f64 = 0.453_592_37;
+    const LBF: f64 = 4.448_221_615_260_5;
+    let (m, it, ip) = (19.6 * LB, 189.9 * LB * INCH * INCH, 64.8 * LB * INCH * INCH);
+    let (lm_a, lm_b) = (3.644 * INCH, 3.166 * INCH);
+    let l = lm_a + lm_b;
+    let ks = [6900.0 * LBF / INCH, 6160.0 * LBF / INCH];
+    let c = 0.009 * INCH;
+    let rj = 12.5e-3;
+    let station = |j: &str| -> Vec<V2> {
+        let (y, z) = (
+            col(out, &format!("orbit{j}[1]")),
+            col(out, &format!("orbit{j}[2]")),
+        );
+        y.iter().zip(z).map(|(a, b)| (*a, *b)).collect()
+    };
+    let (a, b) = (station("A"), station("B"));
+    let fn_ = [col(out, "contactForce[1]"), col(out, "contactForce[2]")];
+    let tau = [
+        col(out, "catcher[1].tauFriction"),
+        col(out, "catcher[2].tauFriction"),
+    ];
+    let spin = col(out, "speed");
+    let n = out.time.len();
+
+    // both journals in contact from here on
+    let k_contact = fn_
+        .iter()
+        .map(|f| continuous_contact_from(f).expect("the journal ends in contact"))
+        .max()
+        .expect("two catchers");
+    assert!(
+        out.time[k_contact] < 0.5 * (stop + 0.01),
+        "the rotor bounces until {} s: no steady whirl to check",
+        out.time[k_contact]
+    );
+    let cg: Vec<V2> = (0..n)
+        .map(|k| {
+            (
+                (lm_b * a[k].0 + lm_a * b[k].0) / l,
+                (lm_b * a[k].1 + lm_a * b[k].1) / l,
+            )
+        })
+        .collect();
+    let tilt: Vec<V2> = (0..n)
+        .map(|k| ((a[k].0 - b[k].0) / l, (a[k].1 - b[k].1) / l))
+        .collect();
+    let (phi, psi) = (unwrapped_angle(&cg), unwrapped_angle(&tilt));
+
+    // steady: from the first 5 ms window after which every window's conical whirl
+    // rate is within 5 % of the mean rate to the end
+    let k0 = steady_whirl_start(&out.time, &psi, k_contact, 5e-3, 0.05)
+        .expect("the conical whirl rate settles");
+    let span = out.time[n - 1] - out.time[k0];
+    assert!(
+        span > 0.3 * (stop - 0.01),
+        "the whirl is steady only from {} s",
+        out.time[k0]
+    );
+    let psi_rate = (psi[n - 1] - psi[k0]) / span;
+    assert!(
+        psi_rate < 0.0,
+        "the whirl is not backward: {psi_rate} rad/s"
+    );
+
+    let mut sums = [0.0; 6];
+    for k in k0 + 1..n {
+        let dt = out.time[k] - out.time[k - 1];
+        if dt == 0.0 {
+            continue;
+        }
+        let (na, nb) = (unit(a[k]), unit(b[k]));
+        let (e, e_t) = (unit(cg[k]), unit(tilt[k]));
+        let r = cg[k].0.hypot(cg[k].1);
+        let theta = tilt[k].0.hypot(tilt[k].1);
+        let (w_cg, w_tilt) = ((phi[k] - phi[k - 1]) / dt, (psi[k] - psi[k - 1]) / dt);
+        let f_mag = (
+            ks[0] * a[k].0 + ks[1] * b[k].0,
+            ks[0] * a[k].1 + ks[1] * b[k].1,
+        );
+        let m_mag = (
+            lm_a * ks[0] * a[k].0 - lm_b * ks[1] * b[k].0,
+            lm_a * ks[0] * a[k].1 - lm_b * ks[1] * b[k].1,
+        );
+        let friction = [tau[0][k].abs() / rj, tau[1][k].abs() / rj];
+        let terms = [
+            fn_[0][k] * dot(na, e) + fn_[1][k] * dot(nb, e),
+            m * r * w_cg * w_cg + dot(f_mag, e),
+            lm_a * fn_[0][k] * dot(na, e_t) - lm_b * fn_[1][k] * dot(nb, e_t),
+            (it * w_tilt * w_tilt - ip * spin[k] * w_tilt) * theta + dot(m_mag, e_t),
+            friction[0] + friction[1],
+            lm_a * friction[0] + lm_b * friction[1],
+        ];
+        for (s, v) in sums.iter_mut().zip(terms) {
+            *s += v * dt;
+        }
+    }
+    let [load, demand, moment, moment_demand, friction, friction_moment] = sums.map(|s| s / span);
+    // m·⟨R̈⟩ and It·⟨Θ̈⟩ from the radius rates at the ends of the span
+    let end_rate = |p: &[V2], k: usize| {
+        let dt = out.time[k + 1] - out.time[k - 1];
+        (p[k + 1].0.hypot(p[k + 1].1) - p[k - 1].0.hypot(p[k - 1].1)) / dt
+    };
+    let r_acc = (end_rate(&cg, n - 2) - end_rate(&cg, k0 + 1)) / span;
+    let theta_acc = (end_rate(&tilt, n - 2) - end_rate(&tilt, k0 + 1)) / span;
+    let tol = friction + m * r_acc.abs();
+    let tol_moment = friction_moment + it * theta_acc.abs();
+    println!(
+        "whirl from {:.4} s: conical {:.1} Hz ({:.2} × spin)",
+        out.time[k0],
+        psi_rate / (2.0 * PI),
+        psi_rate / spin[n - 1]
+    );
+    println!(
+        "  c.g. radial load {load:.0} N vs m·R·φ̇² + bias pull {demand:.0} N (tolerance {tol:.0} N)"
+    );
+    println!(
+        "  tilt moment {moment:.1} N·m vs (It·ψ̇² − Ip·Ω·ψ̇)·Θ + bias pull {moment_demand:.1} N·m \
+         (tolerance {tol_moment:.1} N·m)"
+    );
+    assert!(
+        (load - demand).abs() <= tol,
+        "c.g. whirl load {load} N vs {demand} N"
+    );
+    assert!(
+        (moment - moment_demand).abs() <= tol_moment,
+        "conical whirl moment {moment} N·m vs {moment_demand} N·m"
+    );
+
+    // per bearing, for comparison: the mean load, the point-mass estimate
+    // m_b·r·ω² + Ks·r of a cylindrical whirl at the journal's own whirl rate, and the
+    // thesis' m·c·ω²/2
+    let mass_share = [m * lm_b / l, m * lm_a / l];
+    for (j, p) in [&a, &b].into_iter().enumerate() {
+        let angle = unwrapped_angle(p);
+        let w = (angle[n - 1] - angle[k0]) / span;
+        let radius: Vec<f64> = p[k0..].iter().map(|v| v.0.hypot(v.1)).collect();
+        let r_mean = radius.iter().sum::<f64>() / radius.len() as f64;
+        let (r_min, r_max) = radius
+            .iter()
+            .fold((f64::MAX, 0.0_f64), |(lo, hi), r| (lo.min(*r), hi.max(*r)));
+        let mean = integral(out, k0, |k| fn_[j][k]) / span;
+        println!(
+            "  catcher {}: whirl {:.1} Hz, radius {:.3}–{:.3} c, mean load {mean:.0} N \
+             ({:.0} lbf); m_b·r·ω² + Ks·r = {:.0} N; m·c·ω²/2 = {:.0} N ({thesis:.0} N at the spin speed)",
+            j + 1,
+            w / (2.0 * PI),
+            r_min / c,
+            r_max / c,
+            mean / LBF,
+            (mass_share[j] * w * w + ks[j]) * r_mean,
+            m * c * w * w / 2.0
+        );
+    }
 }
 
 /// The semi-major axis of the synchronous orbit at sensor A from the harmonic solution
