@@ -7,8 +7,9 @@
 // 2 kHz bandwidth); the bias flux alone, whose negative stiffness Ks pulls the rotor
 // off centre, throws the rotor into the catchers, where it bounces, then whirls
 // backward, mostly in the conical mode (journals nearly in antiphase; about 0.65 × the
-// spin speed with these parameters), and runs down against the catcher friction. There is no gravity in the rotor model: the drop
-// is driven by the negative stiffness (277 N at bearing A at the clearance).
+// spin speed with these parameters), and runs down against the catcher friction. There
+// is no gravity in the rotor model: the drop is driven by the negative stiffness
+// (277 N at bearing A at the clearance).
 //
 // Outputs: the journal orbits at the catchers (orbitA, orbitB, to be plotted in the
 // clearance circle), contact forces, penetrations, race speeds, friction and contact
