@@ -16,15 +16,13 @@
 //! Defaults: 50,000 rpm, 120 s (the whole run-up behind the 60 s command ramp), 1 s drop.
 //!
 //! Figures with the defaults (Intel(R) Xeon(R) Processor, 2 cores): the run-up, 120 s
-//! simulated, takes 5.13 million steps, 930,324 Jacobians and 422,744 events (six hall
-//! edges per revolution) in 35.7 s of CPU time, passing 7,127 rpm at 8.56 s, 12,056 rpm
+//! simulated, takes 4.25 million steps, 908,738 Jacobians and 422,743 events (six hall
+//! edges per revolution) in 33 s of wall time, passing 7,127 rpm at 8.56 s, 12,056 rpm
 //! at 14.47 s and 49,500 rpm at 91.06 s; the 1 s drop takes 26,907 steps and 45 events
-//! in 0.4 s. With a copy of the rig's netlist instead of `AmbRig` (no transparent notch,
-//! 34 states instead of 42) the run-up took 4.25 million steps and 17.4 s of CPU time. A
-//! commutation keeps the integrator's history (no derivative changes at a hall edge);
-//! restarting it from scratch at every edge took, with that netlist copy, 14.2 million
-//! steps and 8.1 million Jacobians (202 s wall, 96.8 s CPU, against 33 s and 17.4 s, run
-//! side by side).
+//! in 0.4 s. A commutation keeps the integrator's history (no derivative changes at a
+//! hall edge); restarting it from scratch at every edge took 14.2 million steps and
+//! 8.1 million Jacobians (202 s wall, 96.8 s CPU, against 33 s and 17.4 s, run side
+//! by side).
 
 use std::path::Path;
 use std::time::Instant;
