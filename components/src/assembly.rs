@@ -1162,6 +1162,7 @@ impl Assembly {
             scratch,
             inputs,
             time_cap: None,
+            co_rotating: false,
         };
         match system.singular_loops(0.0) {
             errs if errs.is_empty() => Ok(system),
@@ -2472,6 +2473,8 @@ pub struct System {
     inputs: Vec<f64>,
     /// A pending time event: blocks see `t` no later than just below it.
     time_cap: Option<f64>,
+    /// Whether [`DaeSystem::rhs`] subtracts the blocks' spin drift.
+    co_rotating: bool,
 }
 
 impl System {
@@ -2498,6 +2501,31 @@ impl System {
     /// on the event with the values from before it). `None` clears it.
     pub fn set_time_event(&mut self, event: Option<f64>) {
         self.time_cap = event;
+    }
+
+    /// With `true`, [`DaeSystem::rhs`] gives the state rates in the frame of each
+    /// block's own steady spin: `f(y) − d(y)` with `d` the blocks' [`Block::spin_drift`]
+    /// (zero for blocks without one). Steady spin of an axisymmetric rotor is then an
+    /// equilibrium, whose linearisation has the whirl eigenvalues; the analytic
+    /// Jacobian is switched off (finite differences see the drift). For analyses only:
+    /// a simulation of the co-rotating system does not show the spin.
+    pub fn set_co_rotating(&mut self, on: bool) {
+        self.co_rotating = on;
+    }
+
+    fn subtract_spin_drift(&self, y: &[f64], f: &mut [f64]) {
+        let mut offset = 0;
+        let mut drift = Vec::new();
+        for inst in &self.def.instances {
+            let n = inst.block.states().len();
+            drift.clear();
+            drift.resize(n, 0.0);
+            inst.block.spin_drift(&y[offset..offset + n], &mut drift);
+            for (fk, dk) in f[offset..offset + n].iter_mut().zip(&drift) {
+                *fk -= dk;
+            }
+            offset += n;
+        }
     }
 
     /// Names of the DAE unknowns (states, then tear variables).
@@ -3093,8 +3121,14 @@ impl DaeSystem for System {
             f,
             &mut self.scratch,
         );
+        if self.co_rotating {
+            self.subtract_spin_drift(y, f);
+        }
     }
     fn jacobian(&mut self, t: f64, y: &[f64], jac: &mut dyn JacobianSink) -> bool {
+        if self.co_rotating {
+            return false;
+        }
         let t = self.block_time(t);
         self.plan.jacobian(
             &self.def.instances,

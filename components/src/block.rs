@@ -238,6 +238,14 @@ pub trait Block: Send + Sync {
     fn next_time_event(&self, _t: f64) -> Option<f64> {
         None
     }
+
+    /// The part of `ẋ` that is the body turning steadily about its own symmetry axis
+    /// at its current spin rate (zero, the default, for blocks without such a
+    /// symmetry). A spinning body's states never come to rest, so steady spin is no
+    /// equilibrium of `ẋ = f(x)`; for an axisymmetric body it is one of `ẋ = f(x) − d(x)`
+    /// (the equations in the frame that turns with the spin), whose linearisation has
+    /// the eigenvalues of the perturbed steady spin. See [`crate::System::set_co_rotating`].
+    fn spin_drift(&self, _x: &[f64], _drift: &mut [f64]) {}
 }
 
 impl dyn Block + '_ {

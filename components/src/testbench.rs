@@ -191,6 +191,9 @@ impl Block for Shared {
     fn next_time_event(&self, t: f64) -> Option<f64> {
         self.0.next_time_event(t)
     }
+    fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
+        self.0.spin_drift(x, drift)
+    }
 }
 
 /// Lets a boxed block (e.g. from [`crate::library::instantiate`]) go where an
@@ -222,6 +225,9 @@ impl Block for Box<dyn Block> {
     }
     fn next_time_event(&self, t: f64) -> Option<f64> {
         (**self).next_time_event(t)
+    }
+    fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
+        (**self).spin_drift(x, drift)
     }
 }
 

@@ -142,6 +142,9 @@ impl Sweep {
     ) -> Result<CampbellPoint, String> {
         let model = self.load(v)?;
         let mut sys = model.system;
+        // Spinning 6-DOF bodies are linearised about steady spin in their own turning
+        // frame (a no-op for models without such bodies).
+        sys.set_co_rotating(true);
         let op = operating_point(&mut sys, model.experiment.start)?;
         let omega = self.spin(v, unit, &op)?;
         let lin =

@@ -436,6 +436,19 @@ impl Block for RigidRotor6 {
         dx[X_L..X_L + 3].copy_from_slice(total_moment.as_slice());
         dx[X_PHI] = s.w.dot(&axis);
     }
+
+    /// Turning about the body's own spin axis at the spin rate Ω = w·axis: the attitude
+    /// at `½·Ω·q ⊗ k`, the spin angle at Ω. For an axisymmetric rotor (`e` = 0,
+    /// `misalignment` = 0) this is a symmetry of the dynamics, so steady spin is an
+    /// equilibrium of the co-rotating equations.
+    fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
+        let s = self.motion(x);
+        let spin = s.w.dot(&s.rot.column(2));
+        let q = Quaternion::new(x[X_Q], x[X_Q + 1], x[X_Q + 2], x[X_Q + 3]);
+        let turn = q * Quaternion::new(0.0, 0.0, 0.0, 1.0) * (0.5 * spin);
+        drift[X_Q..X_Q + 4].copy_from_slice(&[turn.w, turn.i, turn.j, turn.k]);
+        drift[X_PHI] = spin;
+    }
 }
 
 #[cfg(test)]
@@ -553,6 +566,25 @@ mod tests {
         assert_eq!((TYPE.build)(&p).err().unwrap().parameter, Some("pointZ"));
         let p = crate::rotors::test_support::params_with(&TYPE, &[vector("r0", &[0.0, 1.0])]);
         assert_eq!((TYPE.build)(&p).err().unwrap().parameter, Some("r0"));
+    }
+
+    #[test]
+    fn steady_spin_about_a_tilted_axis_is_all_spin_drift() {
+        // Torque-free spin about the body's own (tilted) axis: the attitude and spin
+        // angle move only by the drift, every other state is at rest.
+        let b = build(
+            &TYPE,
+            &[real("spin0", 3000.0), vector("angles0", &[0.2, -0.3, 0.1])],
+        );
+        let x = start(b.as_ref());
+        let (mut dx, mut drift) = ([0.0; N_STATES], [0.0; N_STATES]);
+        b.derivatives(0.0, &x, &[0.0; 10], &mut dx);
+        b.spin_drift(&x, &mut drift);
+        assert!((drift[X_PHI] - 3000.0).abs() < 1e-9, "{}", drift[X_PHI]);
+        for (k, (d, s)) in dx.iter().zip(&drift).enumerate() {
+            assert!((d - s).abs() < 1e-9, "state {k}: {dx:?} vs {drift:?}");
+        }
+        assert!(dx[X_Q..X_Q + 4].iter().any(|d| d.abs() > 100.0));
     }
 
     #[test]
