@@ -5,8 +5,15 @@
 // models/rigid_rotor4_bearings.mo; tests/campbell_rotor6.rs checks that both have the
 // same whirl frequencies (cylindrical and conical, forward and backward) within 0.1 %.
 //
+// Steady spin is no equilibrium of the rotor's equations (its attitude and spin angle
+// turn); `spindle campbell` linearises it in the frame turning with the spin, where it
+// is. The rotor spins about z, so its whirl plane is x–y (not the detected y–z):
+//
 // USE:
-//   spindle campbell models/rigid_rotor6_bearings.mo --speed rpm=0:60000:10000
+//   spindle campbell models/rigid_rotor6_bearings.mo --speed rpm=0:60000:10000 \
+//       --whirl-pair rotor.rx:rotor.ry --whirl-pair rotor.vx:rotor.vy --whirl-pair rotor.Lx:rotor.Ly
+// (backward/forward conical whirl 20.36/339.34 Hz at 10,000 rpm, 3.60/1917.45 Hz at
+// 60,000 rpm; cylindrical 127.57 Hz at every speed.)
 model RigidRotor6Bearings "Ntb-5 rotor as Rotors.RigidRotor6 on isotropic radial bearings at ±d and an axial bearing"
   parameter Real rpm = 0 "spin speed in rpm (initial spin speed of the rotor)";
   parameter Real mRotor = 3.113 "rotor mass (kg, plain number)";

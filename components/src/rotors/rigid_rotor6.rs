@@ -57,6 +57,12 @@
 //! normalisation stays well conditioned. The angular momentum as state makes the
 //! torque-free `L` constant for any linear multistep integrator.
 //!
+//! Steady spin turns `q` and `φ`, so it is no equilibrium of these equations; the block
+//! declares that turning, `½·(n·w)·q ⊗ (0, e_z)` and `φ̇ = n·w`, as its spin drift
+//! (`Block::spin_drift`). With it subtracted (an axisymmetric rotor: `e` = 0, no misalignment)
+//! the equations are those in the frame turning with the spin, in which steady spin is
+//! an equilibrium: `spindle campbell` linearises there.
+//!
 //! # Cardan angles (outputs only)
 //!
 //! `cardanAngles = [σ, β, ρ]` follow the thesis' x → y′ → z″ sequence:
