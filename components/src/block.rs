@@ -255,6 +255,14 @@ pub trait Block: Send + Sync {
     fn sample_inputs(&self, _t: f64, _u: &[f64], _start: bool) -> Result<bool, String> {
         Ok(false)
     }
+
+    /// The part of `ẋ` that is the body turning steadily about its own symmetry axis
+    /// at its current spin rate (zero, the default, for blocks without such a
+    /// symmetry). A spinning body's states never come to rest, so steady spin is no
+    /// equilibrium of `ẋ = f(x)`; for an axisymmetric body it is one of `ẋ = f(x) − d(x)`
+    /// (the equations in the frame that turns with the spin), whose linearisation has
+    /// the eigenvalues of the perturbed steady spin. See [`crate::System::set_co_rotating`].
+    fn spin_drift(&self, _x: &[f64], _drift: &mut [f64]) {}
 }
 
 impl dyn Block + '_ {

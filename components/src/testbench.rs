@@ -197,6 +197,9 @@ impl Block for Shared {
     fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
         self.0.sample_inputs(t, u, start)
     }
+    fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
+        self.0.spin_drift(x, drift)
+    }
 }
 
 /// Lets a boxed block (e.g. from [`crate::library::instantiate`]) go where an
@@ -234,6 +237,9 @@ impl Block for Box<dyn Block> {
     }
     fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
         (**self).sample_inputs(t, u, start)
+    }
+    fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
+        (**self).spin_drift(x, drift)
     }
 }
 
