@@ -260,6 +260,10 @@ impl Frame {
                     if reaction[(r, c)] != 0.0 {
                         jac.dy_du(l.reaction + 3 + r, i, reaction[(r, c)]);
                     }
+                    // the point's own moment about the mass centre, (R·p) × F
+                    if k < n && lever[(r, c)] != 0.0 {
+                        jac.dy_du(l.energy + 1 + 3 * k + r, i, lever[(r, c)]);
+                    }
                 }
             }
         }
