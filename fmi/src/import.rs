@@ -886,7 +886,7 @@ impl Slave {
     }
 
     fn check(&self, function: &'static str, s: fmi2Status) -> Result<fmi2Status, CallError> {
-        if s <= fmi2Status::fmi2Warning {
+        if s.is_ok() {
             Ok(s)
         } else {
             Err(CallError {
@@ -1004,8 +1004,8 @@ impl Slave {
                     (cs.fmi2GetRealStatus)(self.c, fmi2LastSuccessfulTime, &mut last),
                 )
             };
-            if s1 <= fmi2Status::fmi2Warning && terminated != fmi2False {
-                let last = if s2 <= fmi2Status::fmi2Warning && last.is_finite() {
+            if s1.is_ok() && terminated != fmi2False {
+                let last = if s2.is_ok() && last.is_finite() {
                     last
                 } else {
                     t

@@ -19,40 +19,41 @@ pub type fmi2Byte = c_char;
 pub const fmi2True: fmi2Boolean = 1;
 pub const fmi2False: fmi2Boolean = 0;
 
-/// `fmi2Status`, returned by every function.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum fmi2Status {
-    fmi2OK = 0,
-    fmi2Warning = 1,
-    fmi2Discard = 2,
-    fmi2Error = 3,
-    fmi2Fatal = 4,
-    fmi2Pending = 5,
-}
+/// `fmi2Status`, returned by every function. A plain C int rather than a Rust enum: an
+/// imported FMU may return any value, and an out-of-range enum would be undefined
+/// behaviour; values outside 0–5 read as errors ([`fmi2Status::is_ok`] is false).
+#[repr(transparent)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct fmi2Status(pub c_int);
 
+#[allow(non_upper_case_globals)]
 impl fmi2Status {
-    /// The status code as the C enum value.
+    pub const fmi2OK: Self = Self(0);
+    pub const fmi2Warning: Self = Self(1);
+    pub const fmi2Discard: Self = Self(2);
+    pub const fmi2Error: Self = Self(3);
+    pub const fmi2Fatal: Self = Self(4);
+    pub const fmi2Pending: Self = Self(5);
+
+    /// The status code as the C enum value, if it is one of the six.
     pub fn from_c(v: c_int) -> Option<Self> {
-        Some(match v {
-            0 => Self::fmi2OK,
-            1 => Self::fmi2Warning,
-            2 => Self::fmi2Discard,
-            3 => Self::fmi2Error,
-            4 => Self::fmi2Fatal,
-            5 => Self::fmi2Pending,
-            _ => return None,
-        })
+        (0..=5).contains(&v).then_some(Self(v))
     }
-    /// The name used in log messages and by fmpy (`"fmi2OK"`, …).
+    /// OK or warning: the call did what was asked.
+    pub fn is_ok(self) -> bool {
+        self == Self::fmi2OK || self == Self::fmi2Warning
+    }
+    /// The name used in log messages and by fmpy (`"fmi2OK"`, …); `"invalid"` for a
+    /// value outside the six.
     pub fn name(self) -> &'static str {
-        match self {
-            Self::fmi2OK => "fmi2OK",
-            Self::fmi2Warning => "fmi2Warning",
-            Self::fmi2Discard => "fmi2Discard",
-            Self::fmi2Error => "fmi2Error",
-            Self::fmi2Fatal => "fmi2Fatal",
-            Self::fmi2Pending => "fmi2Pending",
+        match self.0 {
+            0 => "fmi2OK",
+            1 => "fmi2Warning",
+            2 => "fmi2Discard",
+            3 => "fmi2Error",
+            4 => "fmi2Fatal",
+            5 => "fmi2Pending",
+            _ => "invalid fmi2Status",
         }
     }
 }
@@ -308,3 +309,23 @@ pub type Fmi2SetContinuousStatesFn =
 /// `fmi2GetNominalsOfContinuousStates`: fill `n` reals.
 pub type Fmi2GetRealVectorFn =
     unsafe extern "C" fn(c: fmi2Component, out: *mut fmi2Real, n: usize) -> fmi2Status;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An imported FMU returning a value outside the six statuses (here -1 and 7) used to
+    /// be read into a Rust enum: undefined behaviour. Now it is an int that is not OK.
+    #[test]
+    fn out_of_range_status_from_an_fmu_is_not_ok() {
+        for v in [-1, 7, c_int::MAX] {
+            let s = fmi2Status(v);
+            assert!(!s.is_ok(), "{v}");
+            assert_eq!(fmi2Status::from_c(v), None);
+            assert_eq!(s.name(), "invalid fmi2Status");
+        }
+        assert!(fmi2Status::fmi2OK.is_ok() && fmi2Status::fmi2Warning.is_ok());
+        assert!(!fmi2Status::fmi2Discard.is_ok() && !fmi2Status::fmi2Error.is_ok());
+        assert_eq!(fmi2Status::from_c(4), Some(fmi2Status::fmi2Fatal));
+    }
+}
