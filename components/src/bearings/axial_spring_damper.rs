@@ -60,7 +60,9 @@ impl BlockClass for AxialSpringDamper {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::bearings::radial_spring_damper::tests::inputs;
+    use crate::bearings::radial_spring_damper::tests::{
+        assert_jacobian_matches_differences, inputs,
+    };
     use crate::rotors::test_support::{build, params_with, real};
 
     #[test]
@@ -96,6 +98,22 @@ mod tests {
             assert_eq!(y[i], -y[3 + i]);
         }
         assert!((y[9] - 5.0 * dz_dot * dz_dot).abs() < 1e-12);
+    }
+
+    #[test]
+    fn jacobian_matches_differences_at_a_general_attitude() {
+        let b = build(
+            &TYPE,
+            &[
+                real("kz", 2e5),
+                real("rz", 60.0),
+                (
+                    "orientation",
+                    crate::params::ParamValue::Vector(vec![-0.4, 0.6, 0.1]),
+                ),
+            ],
+        );
+        assert_jacobian_matches_differences(b.as_ref());
     }
 
     #[test]

@@ -30,7 +30,7 @@
 
 use nalgebra::{Matrix3, Vector3};
 
-use crate::block::{Block, BlockClass, BlockType, Feedthrough, Interface, PortSpec};
+use crate::block::{Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec};
 use crate::params::{Param, ParamError};
 use crate::rotors::rigid_rotor6::cardan_matrix;
 
@@ -177,6 +177,62 @@ impl AxisSpringDamper {
         y[6..9].copy_from_slice(d.as_slice());
         y[9] = self.r.dot(&d_dot.component_mul(&d_dot));
     }
+
+    /// The exact partial derivatives of [`Self::eval`]. With `A = R_a·M`, `S = A·K·Aᵀ`
+    /// and `S_r = A·r·Aᵀ`, `force_b = −S·Δp − S_r·Δv` is linear in the points' motions.
+    /// `A` depends linearly on `R_a` (`∂A/∂R_ij = e_i·(row j of M)`), so the product
+    /// rule gives the orientation columns: `∂d/∂R_ij = Δp_i·Mᵀe_j`,
+    /// `∂force_b/∂R_ij = e_i·(M·f)_j + A·∂f/∂R_ij`, `∂P/∂R_ij = 2·Δv_i·(M·r·ḋ)_j`.
+    fn eval_jacobian(&self, u: &[f64], jac: &mut dyn BlockJacobian) {
+        let v3 = |i: usize| Vector3::from_column_slice(&u[i..i + 3]);
+        let axes = Matrix3::from_row_slice(&u[U_R_A..U_R_A + 9]) * self.mount;
+        let (dp, dv) = (v3(U_POS_B) - v3(U_POS_A), v3(U_VEL_B) - v3(U_VEL_A));
+        let d_dot = axes.transpose() * dv;
+        let f = -(self.k.component_mul(&(axes.transpose() * dp)) + self.r.component_mul(&d_dot));
+        let stiffness = axes * Matrix3::from_diagonal(&self.k) * axes.transpose();
+        let damping = axes * Matrix3::from_diagonal(&self.r) * axes.transpose();
+        let power_grad = 2.0 * axes * self.r.component_mul(&d_dot);
+        // Each point motion enters through its difference: +1 for the rotor point, −1 for
+        // the carrier point.
+        for (col, sign) in [(U_POS_A, -1.0), (U_POS_B, 1.0)] {
+            for r in 0..3 {
+                for c in 0..3 {
+                    let kf = sign * stiffness[(r, c)];
+                    jac.dy_du(r, col + c, kf);
+                    jac.dy_du(3 + r, col + c, -kf);
+                    jac.dy_du(6 + r, col + c, sign * axes[(c, r)]);
+                }
+            }
+        }
+        for (col, sign) in [(U_VEL_A, -1.0), (U_VEL_B, 1.0)] {
+            for r in 0..3 {
+                for c in 0..3 {
+                    let rf = sign * damping[(r, c)];
+                    jac.dy_du(r, col + c, rf);
+                    jac.dy_du(3 + r, col + c, -rf);
+                }
+                jac.dy_du(9, col + r, sign * power_grad[r]);
+            }
+        }
+        let mount_f = self.mount * f;
+        let mount_r_d_dot = self.mount * self.r.component_mul(&d_dot);
+        for i in 0..3 {
+            for j in 0..3 {
+                let col = U_R_A + 3 * i + j;
+                let row_j = self.mount.row(j).transpose();
+                let dd = dp[i] * row_j;
+                let df = -(self.k.component_mul(&dd) + self.r.component_mul(&(dv[i] * row_j)));
+                let mut dforce_b = axes * df;
+                dforce_b[i] += mount_f[j];
+                for r in 0..3 {
+                    jac.dy_du(r, col, -dforce_b[r]);
+                    jac.dy_du(3 + r, col, dforce_b[r]);
+                    jac.dy_du(6 + r, col, dd[r]);
+                }
+                jac.dy_du(9, col, 2.0 * dv[i] * mount_r_d_dot[j]);
+            }
+        }
+    }
 }
 
 /// See the module documentation.
@@ -213,6 +269,10 @@ impl Block for AxisSpringDamper {
     }
     fn outputs_eval(&self, _t: f64, _x: &[f64], u: &[f64], y: &mut [f64]) {
         self.eval(u, y);
+    }
+    fn jacobian(&self, _t: f64, _x: &[f64], u: &[f64], jac: &mut dyn BlockJacobian) -> bool {
+        self.eval_jacobian(u, jac);
+        true
     }
 }
 
@@ -280,6 +340,56 @@ pub(crate) mod tests {
         );
         assert!((y[9] - 10.0 * 0.25).abs() < 1e-12);
         check_feedthrough(b.as_ref(), 0.0, &[], &u);
+    }
+
+    /// Asserts the analytic Jacobian of a bearing equals central differences of its
+    /// outputs at a general carrier attitude. Every output is at most quadratic in any one
+    /// input, so central differences carry no truncation error: what is left is the
+    /// round-off of the outputs, ε times the size of the terms summed in a row, over the
+    /// step h of that column (a margin of 64 covers the few operations per term).
+    pub(crate) fn assert_jacobian_matches_differences(b: &dyn Block) {
+        use crate::rotors::test_support::{fd_jacobian_h, sizes, DenseJac};
+        let u = inputs(
+            [0.7, -0.4, 2.1],
+            [0.3, -1.2, 0.8],
+            [0.5, 0.2, -0.1],
+            [0.3 + 2e-3, -1.2 - 1e-3, 0.8 + 1.5e-3],
+            [0.1, 0.9, -0.6],
+        );
+        let floor = 1e-3;
+        let (ny, _, nu) = sizes(b);
+        let mut exact = DenseJac::new(ny, 0, nu);
+        assert!(b.jacobian(0.0, &[], &u, &mut exact));
+        let fd = fd_jacobian_h(b, 0.0, &[], &u, floor);
+        for r in 0..ny {
+            let terms = (0..nu)
+                .map(|c| (fd.get(r, c) * u[c].abs().max(floor)).abs())
+                .fold(0.0, f64::max);
+            for c in 0..nu {
+                let h = 1e-6 * u[c].abs().max(floor);
+                let tol = 64.0 * f64::EPSILON * terms / h;
+                let (e, f) = (exact.get(r, c), fd.get(r, c));
+                assert!(
+                    (e - f).abs() <= tol,
+                    "row {r}, column {c}: {e} vs {f} (±{tol})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn jacobian_matches_differences_at_a_general_attitude() {
+        let b = build(
+            &TYPE,
+            &[
+                real("kx", 1e5),
+                real("ky", 3e5),
+                real("rx", 40.0),
+                real("ry", 70.0),
+                ("orientation", ParamValue::Vector(vec![0.2, -0.3, 0.5])),
+            ],
+        );
+        assert_jacobian_matches_differences(b.as_ref());
     }
 
     #[test]
