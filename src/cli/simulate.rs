@@ -321,24 +321,7 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         st.newton_failures
     );
 
-    match &a.out {
-        Some(path) => {
-            write_atomically(path, |w| write_csv(w, &ts)).map_err(CliError::Model)?;
-            eprintln!(
-                "wrote {} ({} rows, {} variables)",
-                path.display(),
-                ts.time.len(),
-                ts.names.len()
-            );
-        }
-        None if a.plot.is_none() => {
-            let stdout = std::io::stdout();
-            let mut lock = stdout.lock();
-            write_csv(&mut lock, &ts)
-                .map_err(|e| CliError::Model(format!("cannot write results: {e}")))?;
-        }
-        None => {}
-    }
+    write_result_table(&a, &ts)?;
     if let Some(path) = &a.plot {
         let columns = plotted_columns(&ts.names, &output_names, !a.vars.is_empty());
         let charts = charts_by_unit(
@@ -439,6 +422,32 @@ pub(crate) fn charts_by_unit<'a>(
             chart
         })
         .collect()
+}
+
+/// The result CSV: to `--out` (atomically), else to standard output unless only a plot
+/// was asked for.
+pub(crate) fn write_result_table(
+    a: &SimulateArgs,
+    ts: &spindle_components::TimeSeries,
+) -> Result<(), CliError> {
+    match &a.out {
+        Some(path) => {
+            write_atomically(path, |w| write_csv(w, ts)).map_err(CliError::Model)?;
+            eprintln!(
+                "wrote {} ({} rows, {} variables)",
+                path.display(),
+                ts.time.len(),
+                ts.names.len()
+            );
+        }
+        None if a.plot.is_none() => {
+            let stdout = std::io::stdout();
+            write_csv(&mut stdout.lock(), ts)
+                .map_err(|e| CliError::Model(format!("cannot write results: {e}")))?;
+        }
+        None => {}
+    }
+    Ok(())
 }
 
 #[cfg(test)]

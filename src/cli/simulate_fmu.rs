@@ -158,23 +158,7 @@ fn write_results(
     fmu: &Fmu,
     ts: &spindle_components::TimeSeries,
 ) -> Result<(), CliError> {
-    match &a.out {
-        Some(path) => {
-            write_atomically(path, |w| write_csv(w, ts)).map_err(CliError::Model)?;
-            eprintln!(
-                "wrote {} ({} rows, {} variables)",
-                path.display(),
-                ts.time.len(),
-                ts.names.len()
-            );
-        }
-        None if a.plot.is_none() => {
-            let stdout = std::io::stdout();
-            write_csv(&mut stdout.lock(), ts)
-                .map_err(|e| CliError::Model(format!("cannot write results: {e}")))?;
-        }
-        None => {}
-    }
+    super::simulate::write_result_table(a, ts)?;
     if let Some(path) = &a.plot {
         let md = &fmu.description;
         let columns = plotted_columns(&ts.names, &ts.names, !a.vars.is_empty());
