@@ -566,35 +566,7 @@ fn fmu_failing_midway_reports_time_and_message_and_keeps_the_rows_before() {
 /// The Model Exchange test FMU: `tests/fmu_import_models/bouncing_ball_me.c` compiled
 /// with the system's C compiler and packed with its description.
 fn bouncing_ball_me(dir: &Path) -> PathBuf {
-    let models = Path::new(WORKSPACE).join("tests/fmu_import_models");
-    let so = dir.join("bouncing_ball_me.so");
-    let o = Command::new("cc")
-        .args(["-O2", "-shared", "-fPIC", "-o"])
-        .arg(&so)
-        .arg(models.join("bouncing_ball_me.c"))
-        .output()
-        .expect("a C compiler (cc) builds the Model Exchange test FMU");
-    assert!(
-        o.status.success(),
-        "cc: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let fmu = dir.join("bouncing_ball_me.fmu");
-    spindle_fmi::archive::pack(
-        &fmu,
-        &[
-            spindle_fmi::archive::Entry::file(
-                "modelDescription.xml",
-                std::fs::read(models.join("bouncing_ball_me.xml")).unwrap(),
-            ),
-            spindle_fmi::archive::Entry::executable(
-                "binaries/linux64/bouncing_ball_me.so",
-                std::fs::read(&so).unwrap(),
-            ),
-        ],
-    )
-    .unwrap();
-    fmu
+    fmu_common::c_fmu(dir, "bouncing_ball_me")
 }
 
 #[test]

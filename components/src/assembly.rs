@@ -2573,8 +2573,9 @@ impl System {
     /// Start values with the tear variables solved (Newton with a finite-difference
     /// Jacobian) for the states' start values, the current inputs and time `t`.
     pub fn initial_values_at(&self, t: f64) -> Vec<f64> {
-        let t = self.block_time(t);
         let mut y = self.plan.x_start.clone();
+        self.states_set_at(t, &mut y);
+        let t = self.block_time(t);
         let nt = self.plan.n_tears();
         if nt == 0 {
             return y;
@@ -3033,6 +3034,49 @@ impl System {
                 .map_err(|e| format!("{}: {e}", inst.name))?;
         }
         Ok(any)
+    }
+
+    /// The states blocks set themselves at `t` (see [`Block::states_set_at`]), written
+    /// into the leading unknowns of `y`; returns whether any block set some.
+    pub fn states_set_at(&self, t: f64, y: &mut [f64]) -> bool {
+        let mut any = false;
+        for (inst, bp) in self.def.instances.iter().zip(&self.plan.blocks) {
+            if bp.nx > 0 {
+                any |= inst
+                    .block
+                    .states_set_at(t, &mut y[bp.x_off..bp.x_off + bp.nx]);
+            }
+        }
+        any
+    }
+
+    /// After an accepted integrator step ending at `t` with unknowns `y`: every block's
+    /// [`Block::completed_step`]. Returns whether a block changed its states in `y`;
+    /// the error names the instance.
+    pub fn completed_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, String> {
+        let t = self.block_time(t);
+        self.plan
+            .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
+        let mut changed = false;
+        for (inst, bp) in self.def.instances.iter().zip(&self.plan.blocks) {
+            changed |= inst
+                .block
+                .completed_step(
+                    t,
+                    &mut y[bp.x_off..bp.x_off + bp.nx],
+                    &self.scratch.u[bp.u_off..bp.u_off + bp.nu],
+                )
+                .map_err(|e| format!("{}: {e}", inst.name))?;
+        }
+        Ok(changed)
+    }
+
+    /// The first error a block recorded (see [`Block::failure`]), naming the instance.
+    pub fn block_failure(&self) -> Option<String> {
+        self.def
+            .instances
+            .iter()
+            .find_map(|inst| Some(format!("{}: {}", inst.name, inst.block.failure()?)))
     }
 
     /// Which block instance owns global zero-crossing `index`, and its local index.

@@ -256,6 +256,32 @@ pub trait Block: Send + Sync {
         Ok(false)
     }
 
+    /// For a block whose states are set outside the integrator at discrete instants (an
+    /// imported Model Exchange FMU, at its initialisation and at its own time events):
+    /// the states it set at time `t`, written into `x`; `false` (the default) when it set
+    /// none there. Asked for at the start of a run (`x` holds the declared start values)
+    /// and after every time event (`x` holds the integrator's values); new states
+    /// restart the integrator from scratch.
+    fn states_set_at(&self, _t: f64, _x: &mut [f64]) -> bool {
+        false
+    }
+
+    /// Called after every accepted integrator step, ending at `t` with states `x` and
+    /// inputs `u` (an imported Model Exchange FMU's `fmi2CompletedIntegratorStep`). The
+    /// block may handle an event it asks for there and change `x`; returns whether it
+    /// did (the integrator then restarts from scratch). An error stops the simulation.
+    fn completed_step(&self, _t: f64, _x: &mut [f64], _u: &[f64]) -> Result<bool, String> {
+        Ok(false)
+    }
+
+    /// An error recorded by a function that cannot return one (outputs, derivatives,
+    /// zero crossings, `on_event`), which meanwhile give non-finite values. The
+    /// simulation asks after every step, event and integrator failure, and stops with
+    /// it; `None` (the default) when all is well.
+    fn failure(&self) -> Option<String> {
+        None
+    }
+
     /// The part of `ẋ` that is the body turning steadily about its own symmetry axis
     /// at its current spin rate (zero, the default, for blocks without such a
     /// symmetry). A spinning body's states never come to rest, so steady spin is no

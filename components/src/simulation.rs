@@ -256,6 +256,7 @@ impl Simulation {
         self.ybuf.copy_from_slice(self.bdf.y());
         let sys = self.bdf.system_mut();
         let effect = sys.apply_events(ev.t, &mut self.ybuf, &ev.fired);
+        self.check_blocks(ev.t)?;
         if effect.reset {
             self.bdf.reinit(ev.t, &self.ybuf)?;
         } else if effect.switched {
@@ -307,14 +308,67 @@ impl Simulation {
         self.next_ev = self.bdf.system().next_time_event(te);
         let next = self.next_ev;
         self.bdf.system_mut().set_time_event(next);
-        // the states are continuous at a time event; only the inputs switch
-        self.bdf.restart_after_switch(te, &self.ybuf)?;
+        if self.bdf.system().states_set_at(te, &mut self.ybuf) {
+            self.bdf.reinit(te, &self.ybuf)?;
+        } else {
+            // the states are continuous at a time event; only the inputs switch
+            self.bdf.restart_after_switch(te, &self.ybuf)?;
+        }
         if self.record_events {
             self.events.push(EventRecord {
                 t: te,
                 fired: vec![],
                 directions: vec![],
                 time_event: true,
+            });
+        }
+        Ok(())
+    }
+
+    /// A block's recorded error (see [`crate::Block::failure`]) as the simulation's.
+    fn check_blocks(&self, t: f64) -> Result<(), SimError> {
+        match self.bdf.system().block_failure() {
+            Some(m) => Err(SimError::Block(format!("at t = {t} s: {m}"))),
+            None => Ok(()),
+        }
+    }
+
+    /// An integrator failure, or the block error behind it (a block that failed gives
+    /// non-finite values, which is what made the integrator fail).
+    fn blame_blocks(&self, e: SimError) -> SimError {
+        match (&e, self.bdf.system().block_failure()) {
+            (SimError::Solver(s), Some(m)) => SimError::Block(format!("at t = {} s: {m}", s.t)),
+            _ => e,
+        }
+    }
+
+    /// One integrator step towards `target`, then the blocks' end-of-step hooks
+    /// ([`crate::Block::completed_step`]); returns the outcome and whether a block
+    /// changed its states there (an event it asked for and handled): the new states are
+    /// then in `ybuf`, for [`Simulation::apply_step_event`].
+    fn step_once(&mut self, target: f64) -> Result<(StepOutcome, bool), SimError> {
+        let outcome = self.bdf.step(target)?;
+        let t = self.bdf.t();
+        self.check_blocks(t)?;
+        self.ybuf.copy_from_slice(self.bdf.y());
+        let changed = self
+            .bdf
+            .system_mut()
+            .completed_step(t, &mut self.ybuf)
+            .map_err(|e| SimError::Block(format!("at t = {t} s: {e}")))?;
+        Ok((outcome, changed))
+    }
+
+    /// Restarts from the states a block set at the end of the last step (in `ybuf`).
+    fn apply_step_event(&mut self) -> Result<(), SimError> {
+        let t = self.bdf.t();
+        self.bdf.reinit(t, &self.ybuf)?;
+        if self.record_events {
+            self.events.push(EventRecord {
+                t,
+                fired: vec![],
+                directions: vec![],
+                time_event: false,
             });
         }
         Ok(())
@@ -334,6 +388,11 @@ impl Simulation {
 
     /// Advances exactly to `t` (never past it), handling events on the way.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
+        let result = self.advance_to_inner(t);
+        result.map_err(|e| self.blame_blocks(e))
+    }
+
+    fn advance_to_inner(&mut self, t: f64) -> Result<(), SimError> {
         if t.is_nan() || t < self.bdf.t() {
             return Err(SimError::InvalidRequest(format!(
                 "cannot advance to t = {t}: the simulation is at t = {}",
@@ -342,10 +401,37 @@ impl Simulation {
         }
         self.restart_if_needed()?;
         let mut same = 0;
+        let mut taken = 0usize;
         loop {
             let target = self.stop_before(t);
-            match self.bdf.advance_to(target)? {
+            if self.bdf.t() == target {
+                // a block's event moved nothing; the step below would be refused
+                if self.at_time_event() {
+                    self.on_time_event()?;
+                }
+                if target >= t {
+                    return Ok(());
+                }
+                continue;
+            }
+            if taken >= self.bdf.options().max_steps {
+                return Err(SolverError::new(
+                    spindle_solver::SolverErrorKind::MaxStepsReached,
+                    self.bdf.t(),
+                    format!(
+                        "{} steps taken without reaching t = {target:e}",
+                        self.bdf.options().max_steps
+                    ),
+                )
+                .into());
+            }
+            let (outcome, step_event) = self.step_once(target)?;
+            if step_event {
+                self.apply_step_event()?;
+            }
+            match outcome {
                 StepOutcome::Reached => {
+                    taken = 0;
                     if self.at_time_event() {
                         self.on_time_event()?;
                     }
@@ -353,8 +439,9 @@ impl Simulation {
                         return Ok(());
                     }
                 }
-                StepOutcome::Stepped => {}
+                StepOutcome::Stepped => taken += 1,
                 StepOutcome::Root(ev) => {
+                    taken = 0;
                     self.on_root(&ev, &mut same)?;
                     if self.bdf.t() >= t {
                         return Ok(());
@@ -413,6 +500,17 @@ impl Simulation {
     /// Time events of blocks (steps, table breakpoints) are hit exactly: the integrator
     /// lands on them with the left-limit values and restarts with the new ones.
     pub fn run(
+        &mut self,
+        t_stop: f64,
+        interval: f64,
+        variables: Option<&[usize]>,
+        progress: Option<&mut dyn FnMut(f64)>,
+    ) -> Result<TimeSeries, SimError> {
+        let result = self.run_inner(t_stop, interval, variables, progress);
+        result.map_err(|e| self.blame_blocks(e))
+    }
+
+    fn run_inner(
         &mut self,
         t_stop: f64,
         interval: f64,
@@ -486,10 +584,10 @@ impl Simulation {
             // grid point keeps zero crossings of g(t) from being jumped over in pairs
             let target = self.stop_before(t_stop);
             let target = if n == 0 { grid(k).min(target) } else { target };
-            let outcome = self.bdf.step(target)?;
+            let (outcome, step_event) = self.step_once(target)?;
             let tn = self.bdf.t();
             let root = matches!(outcome, StepOutcome::Root(_));
-            let event_here = root || self.at_time_event();
+            let event_here = root || step_event || self.at_time_event();
             // grid points inside (tprev, tn] (strictly before tn at an event: recorded below)
             while grid(k) < t_stop && (grid(k) < tn || (grid(k) == tn && !event_here)) {
                 let tg = grid(k);
@@ -508,6 +606,9 @@ impl Simulation {
                 if self.event_samples {
                     yint.copy_from_slice(self.bdf.y());
                     record(&mut ts, self.bdf.system_mut(), tn, &yint, &mut vals);
+                }
+                if step_event {
+                    self.apply_step_event()?;
                 }
                 if let StepOutcome::Root(ev) = &outcome {
                     self.on_root(ev, &mut same)?;

@@ -200,6 +200,15 @@ impl Block for Shared {
     fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
         self.0.spin_drift(x, drift)
     }
+    fn states_set_at(&self, t: f64, x: &mut [f64]) -> bool {
+        self.0.states_set_at(t, x)
+    }
+    fn completed_step(&self, t: f64, x: &mut [f64], u: &[f64]) -> Result<bool, String> {
+        self.0.completed_step(t, x, u)
+    }
+    fn failure(&self) -> Option<String> {
+        self.0.failure()
+    }
 }
 
 /// Lets a boxed block (e.g. from [`crate::library::instantiate`]) go where an
@@ -240,6 +249,15 @@ impl Block for Box<dyn Block> {
     }
     fn spin_drift(&self, x: &[f64], drift: &mut [f64]) {
         (**self).spin_drift(x, drift)
+    }
+    fn states_set_at(&self, t: f64, x: &mut [f64]) -> bool {
+        (**self).states_set_at(t, x)
+    }
+    fn completed_step(&self, t: f64, x: &mut [f64], u: &[f64]) -> Result<bool, String> {
+        (**self).completed_step(t, x, u)
+    }
+    fn failure(&self) -> Option<String> {
+        (**self).failure()
     }
 }
 

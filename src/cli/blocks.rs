@@ -18,11 +18,11 @@ pub struct BlocksArgs {
 
 #[derive(clap::Args, Debug)]
 #[command(
-    about = "Document one library block: ports, parameters, units, defaults",
-    after_help = "Example:\n  spindle doc Blocks.Continuous.FirstOrder"
+    about = "Document one library block, or an FMU as a netlist block: ports, parameters, units, defaults",
+    after_help = "Examples:\n  spindle doc Blocks.Continuous.FirstOrder\n  spindle doc BouncingBall.fmu    # as Fmi.ModelExchange (or Fmi.CoSimulation)"
 )]
 pub struct DocArgs {
-    /// Block class name, e.g. Blocks.Continuous.FirstOrder.
+    /// Block class name, e.g. Blocks.Continuous.FirstOrder, or an FMU file (FILE.fmu).
     pub block: String,
 }
 
@@ -122,6 +122,29 @@ pub fn doc_page(t: &BlockType) -> String {
     }
     match (t.build)(&sample_params(t)).ok() {
         Some(b) => {
+            interface_sections(&mut s, b.as_ref());
+            let note = if params.iter().any(|p| !p.tunable) {
+                "\n(port sizes shown for the default parameters; structural parameters change them)\n"
+            } else {
+                ""
+            };
+            s.push_str(note);
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "\nports: depend on the parameters (no default instance can be built)"
+            );
+        }
+    }
+    usage(&mut s, t.name);
+    s
+}
+
+/// The ports, states and zero crossings of a built block.
+fn interface_sections(s: &mut String, b: &dyn spindle_components::Block) {
+    {
+        {
             let port_list =
                 |s: &mut String, title: &str, ports: &[spindle_components::PortSpec]| {
                     let _ = writeln!(s, "\n{title} ({}):", ports.len());
@@ -146,8 +169,8 @@ pub fn doc_page(t: &BlockType) -> String {
                         );
                     }
                 };
-            port_list(&mut s, "inputs", b.inputs());
-            port_list(&mut s, "outputs", b.outputs());
+            port_list(s, "inputs", b.inputs());
+            port_list(s, "outputs", b.outputs());
             if !b.states().is_empty() {
                 let _ = writeln!(s, "\nstates ({}):", b.states().len());
                 for st in b.states() {
@@ -168,21 +191,13 @@ pub fn doc_page(t: &BlockType) -> String {
                     let _ = writeln!(s, "  {}\n      {}", z.name, z.description);
                 }
             }
-            let note = if params.iter().any(|p| !p.tunable) {
-                "\n(port sizes shown for the default parameters; structural parameters change them)\n"
-            } else {
-                ""
-            };
-            s.push_str(note);
-        }
-        None => {
-            let _ = writeln!(
-                s,
-                "\nports: depend on the parameters (no default instance can be built)"
-            );
         }
     }
-    let short = t.name.rsplit('.').next().unwrap_or(t.name);
+}
+
+/// The usage line of a class: `Class instance(…);`.
+fn usage(s: &mut String, class: &str) {
+    let short = class.rsplit('.').next().unwrap_or(class);
     let inst = {
         let mut c = short.chars();
         match c.next() {
@@ -190,8 +205,70 @@ pub fn doc_page(t: &BlockType) -> String {
             None => "b".into(),
         }
     };
-    let _ = writeln!(s, "\nusage:\n  {} {inst}(…);", t.name);
-    s
+    let _ = writeln!(s, "\nusage:\n  {class} {inst}(…);");
+}
+
+/// The `spindle doc FILE.fmu` page: the FMU as the netlist block it makes
+/// (`Fmi.ModelExchange` when it implements Model Exchange, else `Fmi.CoSimulation`),
+/// its settable parameters and the interface of an instance.
+pub fn fmu_doc_page(path: &std::path::Path) -> Result<String, String> {
+    use crate::fmu_import::block::{CoSimulationBlock, CO_SIMULATION};
+    use crate::fmu_import::me_block::{ModelExchangeBlock, MODEL_EXCHANGE};
+    use spindle_fmi::description::{Causality, VariableType};
+    let fmu = spindle_fmi::import::Fmu::load(path).map_err(|e| e.to_string())?;
+    let md = &fmu.description;
+    let me = md.model_exchange.is_some();
+    let (class, block): (&str, Box<dyn spindle_components::Block>) = if me {
+        let b = ModelExchangeBlock::new(&fmu, "doc", Params::new(), Vec::new())?;
+        (MODEL_EXCHANGE, Box::new(b))
+    } else {
+        // The step does not change the interface.
+        let b = CoSimulationBlock::new(&fmu, "doc", 1.0, Params::new(), Vec::new())?;
+        (CO_SIMULATION, Box::new(b))
+    };
+    let mut s = String::new();
+    let about = md.description.as_deref().unwrap_or("an imported FMU");
+    let _ = writeln!(s, "{} ({class})\n  {about}\n", md.model_name);
+    let params: Vec<_> = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == Causality::Parameter)
+        .collect();
+    let _ = writeln!(s, "FMU parameters ({}):", params.len());
+    for v in params {
+        let (kind, start, unit) = match &v.ty {
+            VariableType::Real { start, unit, .. } => (
+                "Real",
+                start.map(|x| Num(x).to_string()),
+                unit.clone().unwrap_or_default(),
+            ),
+            VariableType::Integer { start } => {
+                ("Integer", start.map(|x| x.to_string()), String::new())
+            }
+            VariableType::Boolean { start } => {
+                ("Boolean", start.map(|x| x.to_string()), String::new())
+            }
+            VariableType::String { .. } => ("String", None, String::new()),
+        };
+        let start = start.map(|x| format!(" start {x}")).unwrap_or_default();
+        let _ = writeln!(
+            s,
+            "  {} : {kind} [{}]{start}\n      {}",
+            v.name,
+            unit_text(&unit),
+            v.description.as_deref().unwrap_or("")
+        );
+    }
+    interface_sections(&mut s, block.as_ref());
+    let _ = writeln!(
+        s,
+        "\nusage:\n  {class} name(fmu = \"{}\"{}, <parameter> = …);",
+        path.file_name()
+            .map(|f| f.to_string_lossy())
+            .unwrap_or_default(),
+        if me { "" } else { ", communicationStep = h" }
+    );
+    Ok(s)
 }
 
 pub fn run_blocks(a: BlocksArgs) -> Result<(), CliError> {
@@ -200,6 +277,11 @@ pub fn run_blocks(a: BlocksArgs) -> Result<(), CliError> {
 }
 
 pub fn run_doc(a: DocArgs) -> Result<(), CliError> {
+    if a.block.ends_with(".fmu") {
+        let page = fmu_doc_page(std::path::Path::new(&a.block)).map_err(CliError::Model)?;
+        print!("{page}");
+        return Ok(());
+    }
     match library::find(&a.block) {
         Some(t) => {
             print!("{}", doc_page(t));

@@ -232,4 +232,13 @@ fn external_interface(s: &mut String, b: &crate::lang::elaborate::FlatBlock) {
             );
         }
     }
+    for x in &b.states {
+        let _ = writeln!(
+            s,
+            "      state {}{}  {}",
+            x.name,
+            unit_suffix(&x.unit),
+            x.description
+        );
+    }
 }

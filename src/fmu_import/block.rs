@@ -8,13 +8,11 @@
 
 use std::sync::{Mutex, MutexGuard};
 
-use spindle_components::units::Dimension;
-use spindle_components::{Block, Feedthrough, Interface, ParamValue, Params, PortSpec};
-use spindle_fmi::description::{
-    Causality, ModelDescription, ScalarVariable, UnitDefinition, VariableType,
-};
-use spindle_fmi::import::{Fmu, Interface as FmiInterface, Slave};
+use spindle_components::{Block, Feedthrough, Interface, Params};
+use spindle_fmi::description::Causality;
+use spindle_fmi::import::{CallError, Fmu, Interface as FmiInterface, Slave};
 
+use super::ports::{ports, read_channels, start_of, write_inputs, Channel};
 use super::StartValue;
 
 /// The class name of the block in netlists.
@@ -22,28 +20,6 @@ pub const CO_SIMULATION: &str = "Fmi.CoSimulation";
 
 /// Communication points closer than this fraction of a step count as that point.
 const GRID_SLACK: f64 = 1e-9;
-
-/// How a port's values convert between the FMU's unit and SI: `si = factor·fmu + offset`.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Scale {
-    factor: f64,
-    offset: f64,
-}
-
-/// One FMU variable behind a port.
-#[derive(Clone, Debug)]
-struct Channel {
-    vr: u32,
-    kind: Kind,
-    scale: Scale,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq)]
-enum Kind {
-    Real,
-    Integer,
-    Boolean,
-}
 
 /// What changes during a run.
 struct State {
@@ -63,122 +39,6 @@ pub struct CoSimulationBlock {
     outputs: Vec<Channel>,
     start_values: Vec<StartValue>,
     state: Mutex<State>,
-}
-
-/// The FMU's dimension of a unit: from its `UnitDefinitions` (with the factor and offset
-/// to SI), else the unit name read as a Spindle unit; no unit is unchecked.
-fn port_unit(md: &ModelDescription, v: &ScalarVariable) -> Result<(String, Scale), String> {
-    let identity = Scale {
-        factor: 1.0,
-        offset: 0.0,
-    };
-    let VariableType::Real {
-        unit: Some(unit), ..
-    } = &v.ty
-    else {
-        return Ok((String::new(), identity));
-    };
-    if let Some(def) = md.unit_definitions.iter().find(|u| &u.name == unit) {
-        return Ok((dimension_of(def)?.si_string(), scale_of(def)));
-    }
-    Dimension::parse(unit)
-        .map(|d| (d.si_string(), identity))
-        .map_err(|e| {
-            format!(
-                "variable {:?}: unit {unit:?} is neither in the FMU's UnitDefinitions nor an SI unit ({e})",
-                v.name
-            )
-        })
-}
-
-fn dimension_of(def: &UnitDefinition) -> Result<Dimension, String> {
-    // FMI orders the base units kg, m, s, A, K, mol, cd, rad; a radian is dimensionless.
-    let [kg, m, s, a, k, mol, cd, _rad] = def.base;
-    let mut d = [0i8; 7];
-    for (slot, e) in d.iter_mut().zip([m, kg, s, a, k, mol, cd]) {
-        *slot = i8::try_from(e)
-            .map_err(|_| format!("unit {:?}: exponent {e} out of range", def.name))?;
-    }
-    Ok(Dimension(d))
-}
-
-fn scale_of(def: &UnitDefinition) -> Scale {
-    Scale {
-        factor: def.factor,
-        offset: def.offset,
-    }
-}
-
-fn kind_of(v: &ScalarVariable) -> Option<Kind> {
-    match v.ty {
-        VariableType::Real { .. } => Some(Kind::Real),
-        VariableType::Integer { .. } => Some(Kind::Integer),
-        VariableType::Boolean { .. } => Some(Kind::Boolean),
-        VariableType::String { .. } => None,
-    }
-}
-
-/// The SI start value of a port (outputs before initialisation, unconnected inputs).
-fn start_of(v: &ScalarVariable, scale: Scale) -> f64 {
-    let raw = match &v.ty {
-        VariableType::Real { start, .. } => start.unwrap_or(0.0),
-        VariableType::Integer { start } => f64::from(start.unwrap_or(0)),
-        VariableType::Boolean { start } => f64::from(u8::from(start.unwrap_or(false))),
-        VariableType::String { .. } => 0.0,
-    };
-    scale.factor * raw + scale.offset
-}
-
-fn ports(
-    md: &ModelDescription,
-    causality: Causality,
-) -> Result<(Vec<PortSpec>, Vec<Channel>), String> {
-    let mut specs = Vec::new();
-    let mut channels = Vec::new();
-    for v in md.variables.iter().filter(|v| v.causality == causality) {
-        let Some(kind) = kind_of(v) else {
-            return Err(format!(
-                "{causality} {:?} is a String: only Real, Integer and Boolean ports are supported",
-                v.name
-            ));
-        };
-        let (unit, scale) = port_unit(md, v)?;
-        let description = v.description.clone().unwrap_or_else(|| match kind {
-            Kind::Real => format!("FMU {causality} {}", v.name),
-            Kind::Integer => format!("FMU {causality} {} (Integer)", v.name),
-            Kind::Boolean => format!("FMU {causality} {} (Boolean, 0/1)", v.name),
-        });
-        let mut spec = PortSpec::scalar(&v.name, &unit, &description);
-        if causality == Causality::Input {
-            spec = spec.with_default(start_of(v, scale));
-        }
-        specs.push(spec);
-        channels.push(Channel {
-            vr: v.value_reference,
-            kind,
-            scale,
-        });
-    }
-    Ok((specs, channels))
-}
-
-/// A netlist value for an FMU variable, typed by it.
-pub fn start_value(v: &ScalarVariable, value: &ParamValue) -> Result<StartValue, String> {
-    let vr = v.value_reference;
-    let number = match value {
-        ParamValue::Real(x) if x.is_finite() => *x,
-        ParamValue::Bool(b) => f64::from(u8::from(*b)),
-        _ => return Err("expected a finite number or a Boolean".into()),
-    };
-    Ok(match v.ty {
-        VariableType::Real { .. } => StartValue::Real(vr, number),
-        VariableType::Integer { .. } if number.fract() == 0.0 && number.abs() < 2.0e9 => {
-            StartValue::Integer(vr, number as i32)
-        }
-        VariableType::Integer { .. } => return Err(format!("{number} is not an Integer")),
-        VariableType::Boolean { .. } => StartValue::Boolean(vr, number != 0.0),
-        VariableType::String { .. } => return Err("String variables cannot be set".into()),
-    })
 }
 
 impl CoSimulationBlock {
@@ -237,7 +97,7 @@ impl CoSimulationBlock {
     }
 
     fn initialise(&self, s: &mut State, t0: f64, u: &[f64]) -> Result<(), String> {
-        let e = |e: spindle_fmi::import::CallError| e.to_string();
+        let e = |e: CallError| e.to_string();
         if s.initialised {
             s.slave.reset().map_err(e)?;
         }
@@ -255,29 +115,12 @@ impl CoSimulationBlock {
         self.read_outputs(s).map_err(e)
     }
 
-    fn set_inputs(&self, slave: &Slave, u: &[f64]) -> Result<(), spindle_fmi::import::CallError> {
-        for (c, &x) in self.inputs.iter().zip(u) {
-            let raw = (x - c.scale.offset) / c.scale.factor;
-            match c.kind {
-                Kind::Real => slave.set_real(&[c.vr], &[raw])?,
-                // Saturating conversion: a NaN or huge input cannot crash the cast.
-                Kind::Integer => slave.set_integer(&[c.vr], &[raw.round() as i32])?,
-                Kind::Boolean => slave.set_boolean(&[c.vr], &[raw != 0.0])?,
-            }
-        }
-        Ok(())
+    fn set_inputs(&self, slave: &Slave, u: &[f64]) -> Result<(), CallError> {
+        write_inputs(slave, &self.inputs, u)
     }
 
-    fn read_outputs(&self, s: &mut State) -> Result<(), spindle_fmi::import::CallError> {
-        for (c, y) in self.outputs.iter().zip(s.outputs.iter_mut()) {
-            let raw = match c.kind {
-                Kind::Real => s.slave.get_real(&[c.vr])?[0],
-                Kind::Integer => f64::from(s.slave.get_integer(&[c.vr])?[0]),
-                Kind::Boolean => f64::from(u8::from(s.slave.get_boolean(&[c.vr])?[0])),
-            };
-            *y = c.scale.factor * raw + c.scale.offset;
-        }
-        Ok(())
+    fn read_outputs(&self, s: &mut State) -> Result<(), CallError> {
+        read_channels(&s.slave, &self.outputs, &mut s.outputs)
     }
 }
 
@@ -331,99 +174,5 @@ impl Block for CoSimulationBlock {
             self.set_inputs(&s.slave, u).map_err(|e| e.to_string())?;
         }
         Ok(true)
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use spindle_fmi::description::Variability;
-
-    fn real(name: &str, unit: Option<&str>) -> ScalarVariable {
-        ScalarVariable {
-            name: name.into(),
-            value_reference: 0,
-            description: None,
-            causality: Causality::Output,
-            variability: Variability::Continuous,
-            initial: None,
-            ty: VariableType::Real {
-                unit: unit.map(str::to_string),
-                start: Some(2.0),
-                derivative: None,
-                nominal: None,
-            },
-        }
-    }
-
-    fn description() -> ModelDescription {
-        let mut md = ModelDescription::new("M", "{0}");
-        md.unit_definitions = vec![
-            UnitDefinition {
-                name: "mm".into(),
-                base: [0, 1, 0, 0, 0, 0, 0, 0],
-                factor: 1e-3,
-                offset: 0.0,
-            },
-            UnitDefinition {
-                name: "degC".into(),
-                base: [0, 0, 0, 0, 1, 0, 0, 0],
-                factor: 1.0,
-                offset: 273.15,
-            },
-            UnitDefinition {
-                name: "rpm".into(),
-                base: [0, 0, -1, 0, 0, 0, 0, 1],
-                factor: std::f64::consts::PI / 30.0,
-                offset: 0.0,
-            },
-        ];
-        md
-    }
-
-    #[test]
-    fn defined_units_give_the_dimension_and_the_conversion_to_si() {
-        let md = description();
-        let (unit, scale) = port_unit(&md, &real("x", Some("mm"))).unwrap();
-        assert_eq!(Dimension::parse(&unit), Ok(Dimension::LENGTH));
-        assert_eq!(start_of(&real("x", Some("mm")), scale), 2e-3);
-        let (unit, scale) = port_unit(&md, &real("T", Some("degC"))).unwrap();
-        assert_eq!(Dimension::parse(&unit), Ok(Dimension::TEMPERATURE));
-        assert!((start_of(&real("T", Some("degC")), scale) - 275.15).abs() < 1e-12);
-        // The radian is dimensionless: rpm is a frequency.
-        let (unit, _) = port_unit(&md, &real("w", Some("rpm"))).unwrap();
-        assert_eq!(Dimension::parse(&unit), Ok(Dimension::TIME.powi(-1)));
-    }
-
-    #[test]
-    fn undefined_units_are_read_as_si_and_unknown_ones_refused() {
-        let md = description();
-        let (unit, scale) = port_unit(&md, &real("F", Some("N"))).unwrap();
-        assert_eq!(Dimension::parse(&unit), Dimension::parse("kg.m/s2"));
-        assert_eq!(scale.factor, 1.0);
-        assert_eq!(port_unit(&md, &real("y", None)).unwrap().0, "");
-        let e = port_unit(&md, &real("z", Some("furlong"))).unwrap_err();
-        assert!(e.contains("\"furlong\"") && e.contains("\"z\""), "{e}");
-    }
-
-    #[test]
-    fn netlist_values_are_typed_by_the_variable() {
-        let mut v = real("k", None);
-        assert_eq!(
-            start_value(&v, &ParamValue::Real(3.0)),
-            Ok(StartValue::Real(0, 3.0))
-        );
-        v.ty = VariableType::Integer { start: None };
-        assert_eq!(
-            start_value(&v, &ParamValue::Real(3.0)),
-            Ok(StartValue::Integer(0, 3))
-        );
-        assert!(start_value(&v, &ParamValue::Real(2.5)).is_err());
-        assert!(start_value(&v, &ParamValue::Real(f64::NAN)).is_err());
-        v.ty = VariableType::Boolean { start: None };
-        assert_eq!(
-            start_value(&v, &ParamValue::Bool(true)),
-            Ok(StartValue::Boolean(0, true))
-        );
     }
 }

@@ -80,7 +80,7 @@ fn set_point(setup: &Setup, t: f64, x: &[f64]) -> Result<(), CallError> {
 }
 
 /// `fmi2NewDiscreteStates` until no new discrete states are needed (or termination).
-fn event_iteration(slave: &Slave, t: f64) -> Result<EventInfo, String> {
+pub(super) fn event_iteration(slave: &Slave, t: f64) -> Result<EventInfo, String> {
     for _ in 0..MAX_EVENT_ITERATIONS {
         let info = slave.new_discrete_states()?;
         if info.terminate_simulation || !info.new_discrete_states_needed {

@@ -11,6 +11,10 @@ pub mod block;
 pub mod cs;
 pub mod inputs;
 pub mod me;
+pub mod me_block;
+mod ports;
+
+pub use ports::start_value;
 
 use spindle_components::TimeSeries;
 use spindle_fmi::description::{Causality, ScalarVariable, Variability, VariableType};

@@ -13,7 +13,8 @@ use std::rc::Rc;
 
 use spindle_components::assembly::Tag;
 use spindle_components::{
-    Assembly, BlockType, Dimension, ParamKind, ParamSpec, ParamValue, PortRef, PortSpec, System,
+    Assembly, BlockType, Dimension, ParamKind, ParamSpec, ParamValue, PortRef, PortSpec, StateSpec,
+    System,
 };
 
 use super::ast::*;
@@ -67,6 +68,8 @@ pub struct FlatBlock {
     pub specs: Vec<ParamSpec>,
     pub inputs: Vec<PortSpec>,
     pub outputs: Vec<PortSpec>,
+    /// The states (shown by `spindle check` for a block from outside the library).
+    pub states: Vec<StateSpec>,
     pub span: Span,
     /// Where each explicitly given parameter value was written.
     pub param_spans: BTreeMap<String, Span>,
@@ -992,8 +995,8 @@ impl Elaborator<'_> {
         let errs = std::mem::take(&mut scope.errors);
         self.diags.extend(errs);
         let tname = c.type_name.name.clone();
-        if tname == crate::fmu_import::block::CO_SIMULATION {
-            return self.fmu_instance(c, prefixes, &mods, size, scope);
+        if let Some(class) = Self::fmu_class(&tname) {
+            return self.fmu_instance(c, prefixes, &mods, size, scope, class);
         }
         if let Some(ty) = self.catalog.find(&tname) {
             let ent = self.block_instances(c, prefixes, ty, &mods, size, scope);
@@ -1005,6 +1008,7 @@ impl Elaborator<'_> {
         }
         let mut cands = self.type_names.clone();
         cands.push(crate::fmu_import::block::CO_SIMULATION.to_string());
+        cands.push(crate::fmu_import::me_block::MODEL_EXCHANGE.to_string());
         cands.extend(self.models.keys().cloned());
         let help = did_you_mean(&tname, cands.iter().map(String::as_str)).or_else(|| {
             Some("`spindle blocks` lists the library; a model `X` is looked for in this file and in `X.mo` next to it".into())
@@ -1119,6 +1123,7 @@ impl Elaborator<'_> {
                     specs: specs.clone(),
                     inputs: block.inputs().to_vec(),
                     outputs: block.outputs().to_vec(),
+                    states: block.states().to_vec(),
                     span: c.name.span,
                     param_spans: self.tags[tag.0 as usize].params.clone(),
                 });

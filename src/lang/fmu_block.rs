@@ -1,7 +1,9 @@
-//! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`:
-//! an imported FMU as a block instance. The FMU is loaded here (its path relative to
-//! the model file), its inputs and outputs become the ports, and every other modifier
-//! names an FMU variable to set before initialisation.
+//! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`
+//! and `Fmi.ModelExchange name(fmu = "file.fmu", <FMU parameter> = …)`: an imported FMU
+//! as a block instance. The FMU is loaded here (its path relative to the model file),
+//! its inputs and outputs become the ports (and, for Model Exchange, its continuous
+//! states the block's states), and every other modifier names an FMU variable to set
+//! before initialisation.
 
 use std::path::PathBuf;
 
@@ -10,13 +12,22 @@ use spindle_fmi::description::Causality;
 use spindle_fmi::import::Fmu;
 
 use super::*;
-use crate::fmu_import::block::{self as fmu_block, CoSimulationBlock, CO_SIMULATION};
+use crate::fmu_import::block::{CoSimulationBlock, CO_SIMULATION};
+use crate::fmu_import::me_block::{ModelExchangeBlock, MODEL_EXCHANGE};
 
 const FILE: &str = "fmu";
 const STEP: &str = "communicationStep";
 
 impl Elaborator<'_> {
-    /// One `Fmi.CoSimulation` instance (arrays of FMU blocks are not supported).
+    /// Whether `type_name` is an FMU block class, and which.
+    pub(super) fn fmu_class(type_name: &str) -> Option<&'static str> {
+        [CO_SIMULATION, MODEL_EXCHANGE]
+            .into_iter()
+            .find(|c| *c == type_name)
+    }
+
+    /// One `Fmi.CoSimulation` or `Fmi.ModelExchange` instance (arrays of FMU blocks
+    /// are not supported).
     pub(super) fn fmu_instance(
         &mut self,
         c: &ComponentDecl,
@@ -24,11 +35,12 @@ impl Elaborator<'_> {
         mods: &[(Modifier, Value)],
         size: Option<usize>,
         scope: &mut Scope,
+        class: &'static str,
     ) -> Entity {
         if size.is_some() {
             self.err(
                 c.name.span,
-                format!("an {CO_SIMULATION} block cannot be an array"),
+                format!("an {class} block cannot be an array"),
                 None,
             );
             return Entity::Broken;
@@ -36,24 +48,26 @@ impl Elaborator<'_> {
         let keys = Self::instance_keys(prefixes, &c.name.name, None);
         let name = keys[0].clone();
         let mods = self.with_overrides(&keys, mods, scope);
-        match self.build_fmu_block(c, &name, &mods) {
+        match self.build_fmu_block(c, &name, &mods, class) {
             Some(block) => {
                 let tag = self.tag(c.name.span);
                 let inputs = block.interface().inputs.clone();
                 let outputs = block.interface().outputs.clone();
+                let states = block.interface().states.clone();
                 let params = block.interface().params.values.clone();
-                if let Err(e) = self.asm.add_block_tagged(&name, Box::new(block), tag) {
+                if let Err(e) = self.asm.add_block_tagged(&name, block, tag) {
                     self.err(c.name.span, e.to_string(), None);
                     return Entity::Broken;
                 }
                 self.blocks.push(FlatBlock {
                     name: name.clone(),
-                    type_name: CO_SIMULATION.to_string(),
+                    type_name: class.to_string(),
                     description: c.description.clone(),
                     params,
                     specs: Vec::new(),
                     inputs,
                     outputs,
+                    states,
                     span: c.name.span,
                     param_spans: BTreeMap::new(),
                 });
@@ -117,12 +131,13 @@ impl Elaborator<'_> {
         c: &ComponentDecl,
         name: &str,
         mods: &[(Modifier, Value)],
-    ) -> Option<CoSimulationBlock> {
+        class: &'static str,
+    ) -> Option<Box<dyn Block>> {
         let find = |key: &str| mods.iter().find(|(m, _)| m.name.name == key);
         let Some((file_mod, file_val)) = find(FILE) else {
             self.err(
                 c.name.span,
-                format!("{CO_SIMULATION} needs `{FILE} = \"file.fmu\"`"),
+                format!("{class} needs `{FILE} = \"file.fmu\"`"),
                 None,
             );
             return None;
@@ -140,6 +155,7 @@ impl Elaborator<'_> {
             None => PathBuf::from(file),
         };
         let step = match find(STEP) {
+            _ if class == MODEL_EXCHANGE => None,
             None => {
                 self.err(
                     c.name.span,
@@ -149,8 +165,8 @@ impl Elaborator<'_> {
                 return None;
             }
             Some((m, v)) => match (&v.v, v.dim) {
-                (Val::Num(h), None) => *h,
-                (Val::Num(h), Some(d)) if d == Dimension::TIME => *h,
+                (Val::Num(h), None) => Some(*h),
+                (Val::Num(h), Some(d)) if d == Dimension::TIME => Some(*h),
                 _ => {
                     self.err(m.value.span, format!("`{STEP}` must be a time in s"), None);
                     return None;
@@ -165,12 +181,14 @@ impl Elaborator<'_> {
             }
         };
         let mut params = Params::new();
-        params.values.insert(STEP.into(), ParamValue::Real(step));
+        if let Some(h) = step {
+            params.values.insert(STEP.into(), ParamValue::Real(h));
+        }
         let mut start_values = Vec::new();
         let mut ok = true;
         for (m, v) in mods
             .iter()
-            .filter(|(m, _)| m.name.name != FILE && m.name.name != STEP)
+            .filter(|(m, _)| m.name.name != FILE && (step.is_none() || m.name.name != STEP))
         {
             match self.fmu_start_value(&fmu, m, v) {
                 Ok((sv, p)) => {
@@ -186,7 +204,13 @@ impl Elaborator<'_> {
         if !ok {
             return None;
         }
-        match CoSimulationBlock::new(&fmu, name, step, params, start_values) {
+        let block: Result<Box<dyn Block>, String> = match step {
+            Some(h) => CoSimulationBlock::new(&fmu, name, h, params, start_values)
+                .map(|b| Box::new(b) as Box<dyn Block>),
+            None => ModelExchangeBlock::new(&fmu, name, params, start_values)
+                .map(|b| Box::new(b) as Box<dyn Block>),
+        };
+        match block {
             Ok(b) => Some(b),
             Err(e) => {
                 self.err(c.name.span, format!("{}: {e}", path.display()), None);
@@ -226,7 +250,7 @@ impl Elaborator<'_> {
         let value = v
             .to_param()
             .ok_or_else(|| (format!("`{}` needs a number or a Boolean", var.name), None))?;
-        let sv = fmu_block::start_value(var, &value)
+        let sv = crate::fmu_import::start_value(var, &value)
             .map_err(|e| (format!("`{}`: {e}", var.name), None))?;
         Ok((sv, value))
     }

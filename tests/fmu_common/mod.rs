@@ -120,3 +120,38 @@ pub fn run_fmpy_env(script: &str, args: &[&str], env: &[(&str, &str)]) -> Output
     }
     c.output().expect("run python")
 }
+
+/// A Model Exchange test FMU from `tests/fmu_import_models/<stem>.c` (compiled with the
+/// system's C compiler into `dir`) and its `<stem>.xml` description, packed as
+/// `dir/<stem>.fmu`.
+pub fn c_fmu(dir: &Path, stem: &str) -> PathBuf {
+    let models = Path::new(WORKSPACE).join("tests/fmu_import_models");
+    let so = dir.join(format!("{stem}.so"));
+    let o = Command::new("cc")
+        .args(["-O2", "-shared", "-fPIC", "-o"])
+        .arg(&so)
+        .arg(models.join(format!("{stem}.c")))
+        .output()
+        .expect("a C compiler (cc) builds the test FMU");
+    assert!(
+        o.status.success(),
+        "cc: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let fmu = dir.join(format!("{stem}.fmu"));
+    spindle_fmi::archive::pack(
+        &fmu,
+        &[
+            spindle_fmi::archive::Entry::file(
+                "modelDescription.xml",
+                std::fs::read(models.join(format!("{stem}.xml"))).unwrap(),
+            ),
+            spindle_fmi::archive::Entry::executable(
+                &format!("binaries/linux64/{stem}.so"),
+                std::fs::read(&so).unwrap(),
+            ),
+        ],
+    )
+    .unwrap();
+    fmu
+}
