@@ -23,7 +23,7 @@ fn setup(test: &str) -> PathBuf {
         let p = e.unwrap().path();
         std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
     }
-    for fmu in ["Dahlquist", "VanDerPol", "BouncingBall"] {
+    for fmu in ["Dahlquist", "VanDerPol", "BouncingBall", "Stair"] {
         let name = format!("{fmu}.fmu");
         std::fs::copy(ws.join(REFERENCE_FMUS).join(&name), dir.join(&name)).unwrap();
     }
@@ -216,6 +216,35 @@ fn bouncing_ball_block_bounces_at_the_closed_form_times() {
             "impact {k}: block {tb} s, FMU alone {ta} s"
         );
     }
+}
+
+#[test]
+fn stair_time_events_come_at_the_whole_seconds_and_its_termination_stops_the_run() {
+    let dir = setup("me-stair");
+    let table = simulate(&dir, "Stair.mo", "stair", &[]);
+    // The counter starts at 1 and counts each whole second, exactly there.
+    for (t, c) in table.series("counter") {
+        let expected = 1.0 + t.floor();
+        assert_eq!(c, expected, "counter {c} at t = {t} s");
+    }
+    let steps: Vec<f64> = table.events("counter").iter().map(|e| e.0).collect();
+    assert_eq!(steps, (1..=8).map(f64::from).collect::<Vec<_>>());
+    let m = dir.join("Stair.mo");
+    let out = dir.join("stair10.csv");
+    let o = spindle(&[
+        "simulate",
+        m.to_str().unwrap(),
+        "--stop",
+        "10",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("stair: the FMU asked to terminate the simulation at t = 9 s"),
+        "{err}"
+    );
 }
 
 #[test]
