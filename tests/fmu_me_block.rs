@@ -368,6 +368,27 @@ fn an_fmu_error_in_the_derivatives_stops_the_run_with_the_fmus_message() {
         assert!(err.contains(part), "no {part:?} in {err}");
     }
     assert!(!out.exists(), "no result file after a failed run");
+    // Refused at the very start (right after initialisation): the same report.
+    let o = spindle(&[
+        "simulate",
+        m.to_str().unwrap(),
+        "-p",
+        "target.startTime=0",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("at the start t = 0 s: lag: fmi2GetDerivatives returned fmi2Error")
+            && err.contains("input u = 10 exceeds uMax = 5"),
+        "{err}"
+    );
+    // An analysis that does not initialise the FMU sees no made-up rates.
+    let o = spindle(&["linearize", dir.join("LagChain.mo").to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("not finite"), "{err}");
 }
 
 #[test]

@@ -691,9 +691,16 @@ fn start_sampled(system: &mut System, t0: f64) -> Result<Vec<f64>, SimError> {
     let sampled = system
         .sample_blocks(t0, &y0, true)
         .map_err(|e| SimError::Block(format!("at the start t = {t0} s: {e}")))?;
-    Ok(if sampled {
-        system.initial_values_at(t0)
-    } else {
-        y0
-    })
+    if !sampled {
+        return Ok(y0);
+    }
+    let y0 = system.initial_values_at(t0);
+    // A sampled block that fails in its first evaluation would show to the integrator's
+    // start only as non-finite values: evaluate once here to report its own error.
+    let mut f = vec![0.0; y0.len()];
+    system.rhs(t0, &y0, &mut f);
+    match system.block_failure() {
+        Some(m) => Err(SimError::Block(format!("at the start t = {t0} s: {m}"))),
+        None => Ok(y0),
+    }
 }

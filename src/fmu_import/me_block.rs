@@ -462,7 +462,9 @@ impl Block for ModelExchangeBlock {
     fn derivatives(&self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
         let ok = self.with_fmu(|s| {
             if !s.initialised {
-                dx.fill(0.0);
+                // Unknown before the run initialises the FMU (an analysis that does not
+                // simulate sees non-finite rates, not made-up ones).
+                dx.fill(f64::NAN);
                 return Ok(());
             }
             self.set_point(s, t, x, u)?;
