@@ -1174,6 +1174,7 @@ impl Assembly {
             inputs,
             time_cap: None,
             co_rotating: false,
+            sampled: false,
         };
         match system.singular_loops(0.0) {
             errs if errs.is_empty() => Ok(system),
@@ -2486,6 +2487,9 @@ pub struct System {
     time_cap: Option<f64>,
     /// Whether [`DaeSystem::rhs`] subtracts the blocks' spin drift.
     co_rotating: bool,
+    /// Some block is a sampled subsystem (it said so at the start of a run): only then
+    /// are the end-of-step hooks called, which costs an evaluation per step.
+    sampled: bool,
 }
 
 impl System {
@@ -3033,6 +3037,9 @@ impl System {
                 .sample_inputs(t, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
                 .map_err(|e| format!("{}: {e}", inst.name))?;
         }
+        if start {
+            self.sampled = any;
+        }
         Ok(any)
     }
 
@@ -3051,9 +3058,13 @@ impl System {
     }
 
     /// After an accepted integrator step ending at `t` with unknowns `y`: every block's
-    /// [`Block::completed_step`]. Returns whether a block changed its states in `y`;
-    /// the error names the instance.
+    /// [`Block::completed_step`], when some block is a sampled subsystem (see
+    /// [`System::sample_blocks`]; others have nothing to do there). Returns whether a
+    /// block changed its states in `y`; the error names the instance.
     pub fn completed_step(&mut self, t: f64, y: &mut [f64]) -> Result<bool, String> {
+        if !self.sampled {
+            return Ok(false);
+        }
         let t = self.block_time(t);
         self.plan
             .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);

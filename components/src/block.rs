@@ -267,9 +267,11 @@ pub trait Block: Send + Sync {
     }
 
     /// Called after every accepted integrator step, ending at `t` with states `x` and
-    /// inputs `u` (an imported Model Exchange FMU's `fmi2CompletedIntegratorStep`). The
-    /// block may handle an event it asks for there and change `x`; returns whether it
-    /// did (the integrator then restarts from scratch). An error stops the simulation.
+    /// inputs `u` (an imported Model Exchange FMU's `fmi2CompletedIntegratorStep`), in
+    /// systems holding a sampled subsystem (a block whose [`Block::sample_inputs`]
+    /// returned `true` at the start). The block may handle an event it asks for there
+    /// and change `x`; returns whether it did (the integrator then restarts from
+    /// scratch). An error stops the simulation.
     fn completed_step(&self, _t: f64, _x: &mut [f64], _u: &[f64]) -> Result<bool, String> {
         Ok(false)
     }
