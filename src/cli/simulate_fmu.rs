@@ -88,6 +88,8 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
         Ok(run) => run,
         Err(e) => return Err(report_failure(&a, &model, e)),
     };
+    // Microsecond resolution: short runs are what the import benchmarks time.
+    let elapsed = Num((wall.elapsed().as_secs_f64() * 1e6).round() / 1e6);
     let st = run.stats;
     let ended = if st.terminated_early {
         format!(
@@ -104,22 +106,25 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
     };
     match interface {
         Interface::CoSimulation => eprintln!(
-            "simulated {model} (Co-Simulation) from {} s to {} s in {:.3} s: {} communication steps of {} s{ended}",
+            "simulated {model} (Co-Simulation) from {} s to {} s in {} s: {} communication steps of {} s{ended}",
             Num(run.settings.start),
             Num(run.settings.stop),
-            wall.elapsed().as_secs_f64(),
+            elapsed,
             st.steps,
             Num(run.settings.step)
         ),
         Interface::ModelExchange => eprintln!(
-            "simulated {model} (Model Exchange, BDF, rtol {}) from {} s to {} s in {:.3} s: {} steps, {} derivative evaluations, {} Jacobians, {} events{ended}",
+            "simulated {model} (Model Exchange, BDF, rtol {}) from {} s to {} s in {} s: {} steps, {} derivative evaluations, {} Jacobians, {} LU factorisations, {} error-test failures, {} Newton failures, {} events{ended}",
             Num(run.settings.rtol),
             Num(run.settings.start),
             Num(run.settings.stop),
-            wall.elapsed().as_secs_f64(),
+            elapsed,
             st.steps,
             st.rhs_evaluations,
             st.jacobian_evaluations,
+            st.lu_factorizations,
+            st.error_test_failures,
+            st.newton_failures,
             st.events
         ),
     }

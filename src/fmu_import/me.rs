@@ -363,6 +363,9 @@ impl MeRun<'_> {
         let st = bdf.stats();
         self.stats.rhs_evaluations = st.rhs_evaluations;
         self.stats.jacobian_evaluations = st.jacobian_evaluations;
+        self.stats.lu_factorizations = st.lu_factorizations;
+        self.stats.error_test_failures = st.error_test_failures;
+        self.stats.newton_failures = st.newton_failures;
         Ok(())
     }
 }

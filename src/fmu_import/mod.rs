@@ -102,9 +102,14 @@ pub fn settings(md: &ModelDescription, e: &Experiment) -> Result<Settings, Strin
 pub struct RunStats {
     /// Communication steps (CS) or accepted integrator steps (ME).
     pub steps: usize,
-    /// Model Exchange: derivative evaluations, Jacobians, events handled.
+    /// Model Exchange: derivative evaluations (finite-difference Jacobian columns
+    /// included), Jacobians, LU factorisations of the iteration matrix, error-test and
+    /// Newton failures of the integrator, events handled.
     pub rhs_evaluations: usize,
     pub jacobian_evaluations: usize,
+    pub lu_factorizations: usize,
+    pub error_test_failures: usize,
+    pub newton_failures: usize,
     pub events: usize,
     /// The FMU asked to terminate before the stop time.
     pub terminated_early: bool,
