@@ -20,15 +20,18 @@ says so.
    `fmpy.simulate_fmu` in this Python process (its import not counted; the result stays
    in memory).
 2. Model Exchange, the C bouncing ball of the import tests (to 1.8 s, three impacts) and
-   the Reference FMU VanDerPol (μ = 1, to 20 s), output every 10 ms, rtol 1e-6 and 1e-8:
-   median wall times; Spindle's steps, derivative evaluations (finite-difference
-   Jacobian columns included) and Jacobians from its summary line; fmpy's CVode steps,
-   right-hand sides (with its difference-quotient Jacobian columns) and Jacobians from
-   CVode's own counters, summed over the re-initialisations at events, and the
-   fmi2GetDerivatives calls counted with fmpy's fmi_call_logger (a separate run: the
-   logger is slow). Accuracy on the output grid against the closed-form ball (impact
-   times too) and a classical Runge–Kutta reference for Van der Pol (h = 1e-4 s; its
-   own error, from h = 2e-4 s, is printed).
+   the Reference FMU VanDerPol (μ = 1, to 20 s), output every 10 ms, rtol 1e-6 and 1e-8.
+   Median wall times of the whole command and of the integration: Spindle's own timing
+   of its run (instantiation to termination), fmpy's simulation loop from its first to
+   its last step_finished callback (the first output interval left out). Work: Spindle's
+   steps, derivative evaluations (finite-difference Jacobian columns included),
+   Jacobians, LU factorisations and error-test failures from its summary line; fmpy's
+   from CVode's own counters (right-hand sides with the difference-quotient Jacobian
+   columns; linear-solver setups = LU factorisations), summed over the
+   re-initialisations at events, and the fmi2GetDerivatives calls counted with fmpy's
+   fmi_call_logger (a separate run: the logger is slow). Accuracy on the output grid
+   against the closed form of the ball (impact times too) and a classical Runge–Kutta
+   reference for Van der Pol (h = 1e-4 s; its own error, from h = 2e-4 s, is printed).
 
 Repeats are interleaved (every case once per round) and medians are reported.
 """
@@ -106,8 +109,9 @@ def export_gain(tmp):
         lib = [i for i in z.infolist() if i.filename.startswith("binaries/")]
         size = sum(i.file_size for i in lib)
     runtime = f"runtime {size / 1e6:.1f} MB"
-    if "packing this build's own runtime" in log:
-        runtime += " (NOT the portable build: " + log.strip().splitlines()[-1] + ")"
+    warning = [line for line in log.splitlines() if "packing this build's own runtime" in line]
+    if warning:
+        runtime += f" (NOT the portable build: {warning[0]})"
     return fmu, "u", "y", runtime
 
 
