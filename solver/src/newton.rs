@@ -79,9 +79,6 @@ pub(crate) fn eval_jacobian<S: DaeSystem>(
         }
     }
     if !done {
-        if !done && ls.analytic == Some(true) {
-            // analytic Jacobian switched off by options
-        }
         if options.use_analytic_jacobian && ls.analytic.is_none() {
             ls.analytic = Some(false);
         }
