@@ -1313,6 +1313,8 @@ struct Plan {
     out_stage: Vec<usize>,
     /// Blocks in the order of their last evaluation.
     order: Vec<usize>,
+    /// The [`Block::gauss_seidel`] blocks in signal-flow order.
+    gauss_seidel: Vec<usize>,
     sig_len: usize,
     u_from: Vec<usize>,
     /// (slot, value) of defaulted inputs.
@@ -2153,6 +2155,7 @@ impl Plan {
             stage_outs,
             out_stage,
             order,
+            gauss_seidel: Vec::new(),
             sig_len,
             u_from,
             consts,
@@ -2179,6 +2182,7 @@ impl Plan {
             dep_cols: Vec::new(),
         };
         plan.structure(&ft_pairs);
+        plan.gauss_seidel = plan.gauss_seidel_order(asm, &ft_pairs);
         plan.all_analytic = plan.probe_analytic(asm);
         plan.block_fd = !plan.all_analytic && plan.densest_row() > BLOCK_FD_MIN_ROW;
         plan.slot_read = vec![false; plan.sig_len];
@@ -2188,6 +2192,56 @@ impl Plan {
             }
         }
         Ok(plan)
+    }
+
+    /// The Gauss–Seidel blocks in signal-flow order: a block comes after every one
+    /// whose outputs reach its inputs through direct feedthrough (a path through a
+    /// block with states does not count: its output at a point does not change when
+    /// the block before it advances). In a loop of such blocks, and between unrelated
+    /// ones, the netlist's order decides.
+    fn gauss_seidel_order(&self, asm: &Assembly, ft_pairs: &[Vec<(usize, usize)>]) -> Vec<usize> {
+        let is_gs: Vec<bool> = asm.instances.iter().map(|i| i.block.gauss_seidel()).collect();
+        if !is_gs.contains(&true) {
+            return Vec::new();
+        }
+        // reach[slot]: the Gauss–Seidel blocks whose outputs this slot depends on directly
+        let mut reach: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); self.sig_len];
+        for (k, stage) in self.stages.iter().enumerate() {
+            let j = stage.block;
+            let bp = &self.blocks[j];
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                if is_gs[j] {
+                    reach[bp.y_slot + o].insert(j);
+                }
+            }
+            if is_gs[j] {
+                continue;
+            }
+            for &(o, i) in &ft_pairs[j] {
+                if self.out_stage[bp.y_slot + o - self.n_in] != k {
+                    continue;
+                }
+                let add: Vec<usize> = reach[self.u_from[bp.u_off + i]].iter().copied().collect();
+                reach[bp.y_slot + o].extend(add);
+            }
+        }
+        let mut before: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); self.blocks.len()];
+        for (j, bp) in self.blocks.iter().enumerate().filter(|(j, _)| is_gs[*j]) {
+            for k in bp.u_off..bp.u_off + bp.nu {
+                before[j].extend(reach[self.u_from[k]].iter().filter(|&&p| p != j));
+            }
+        }
+        let mut order = Vec::new();
+        let mut left: Vec<usize> = (0..self.blocks.len()).filter(|&j| is_gs[j]).collect();
+        while !left.is_empty() {
+            // the first block whose predecessors all went; in a loop, the first left
+            let pick = left
+                .iter()
+                .position(|&j| before[j].iter().all(|p| order.contains(p)))
+                .unwrap_or(0);
+            order.push(left.remove(pick));
+        }
+        order
     }
 
     /// The sparsity of df/dy and the dependence of every signal slot on the unknowns,
@@ -3011,25 +3065,37 @@ impl System {
     }
 
     /// Sampled subsystems at `t` (see [`Block::advance_sampled`]): unless `start`, every
-    /// block is advanced to `t` first; then each is given its inputs evaluated with the
+    /// block is advanced to `t` first — the Jacobi ones together, then the
+    /// [`Block::gauss_seidel`] ones one by one in signal-flow order, each given its
+    /// inputs evaluated just before; then each is given its inputs evaluated with the
     /// new outputs. Returns whether any block has something to sample (so the caller
     /// knows to refresh the algebraic unknowns). The error names the instance.
     pub fn sample_blocks(&mut self, t: f64, y: &[f64], start: bool) -> Result<bool, String> {
+        let tb = self.block_time(t);
         if !start {
-            for inst in &self.def.instances {
+            for inst in self.def.instances.iter().filter(|i| !i.block.gauss_seidel()) {
                 inst.block
                     .advance_sampled(t)
                     .map_err(|e| format!("{}: {e}", inst.name))?;
             }
+            for &j in &self.plan.gauss_seidel {
+                self.plan
+                    .eval(&self.def.instances, &self.inputs, tb, y, &mut self.scratch);
+                let (inst, bp) = (&self.def.instances[j], &self.plan.blocks[j]);
+                let u = &self.scratch.u[bp.u_off..bp.u_off + bp.nu];
+                inst.block
+                    .sample_inputs(tb, u, false)
+                    .and_then(|_| inst.block.advance_sampled(t))
+                    .map_err(|e| format!("{}: {e}", inst.name))?;
+            }
         }
-        let t = self.block_time(t);
         self.plan
-            .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
+            .eval(&self.def.instances, &self.inputs, tb, y, &mut self.scratch);
         let mut any = false;
         for (inst, bp) in self.def.instances.iter().zip(&self.plan.blocks) {
             any |= inst
                 .block
-                .sample_inputs(t, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
+                .sample_inputs(tb, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
                 .map_err(|e| format!("{}: {e}", inst.name))?;
         }
         Ok(any)

@@ -248,9 +248,19 @@ pub trait Block: Send + Sync {
         Ok(())
     }
 
+    /// For a sampled subsystem: `true` to be stepped in Gauss–Seidel order. At a point
+    /// `t` such a block is given its inputs at `t` ([`Block::sample_inputs`]) just
+    /// before it advances to `t`, evaluated after every block it depends on through
+    /// direct feedthrough was advanced (in signal-flow order, after all Jacobi blocks),
+    /// so that it steps with its predecessors' outputs of the same point.
+    fn gauss_seidel(&self) -> bool {
+        false
+    }
+
     /// For a sampled subsystem: its inputs `u` at `t`, at the start of a run (`start`)
     /// and after every time event (once every block was advanced), for it to keep until
-    /// its next point. At the start it also initialises itself. Returns `true` for a
+    /// its next point; a [`Block::gauss_seidel`] block is also given them just before
+    /// it advances. At the start it also initialises itself. Returns `true` for a
     /// sampled subsystem (its outputs may have changed).
     fn sample_inputs(&self, _t: f64, _u: &[f64], _start: bool) -> Result<bool, String> {
         Ok(false)

@@ -194,6 +194,9 @@ impl Block for Shared {
     fn advance_sampled(&self, t: f64) -> Result<(), String> {
         self.0.advance_sampled(t)
     }
+    fn gauss_seidel(&self) -> bool {
+        self.0.gauss_seidel()
+    }
     fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
         self.0.sample_inputs(t, u, start)
     }
@@ -234,6 +237,9 @@ impl Block for Box<dyn Block> {
     }
     fn advance_sampled(&self, t: f64) -> Result<(), String> {
         (**self).advance_sampled(t)
+    }
+    fn gauss_seidel(&self) -> bool {
+        (**self).gauss_seidel()
     }
     fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
         (**self).sample_inputs(t, u, start)

@@ -816,6 +816,7 @@ impl Fmu {
             once_key: counted.then_some(key),
             _callbacks: callbacks,
             log,
+            saved: std::cell::Cell::new(std::ptr::null_mut()),
             _temp: self.temp.clone(),
         })
     }
@@ -834,6 +835,8 @@ pub struct Slave {
     once_key: Option<String>,
     _callbacks: Box<fmi2CallbackFunctions>,
     log: Arc<LogSink>,
+    /// The state kept by [`Slave::save_state`] (null when none), freed on drop.
+    saved: std::cell::Cell<fmi2FMUstate>,
     _temp: Option<Arc<TempDir>>,
 }
 
@@ -1205,6 +1208,27 @@ impl Slave {
             out,
         )
     }
+    /// `fmi2GetFMUstate` into the one state this instance keeps (the FMU reuses the
+    /// memory of the previous one), for [`Slave::restore_saved_state`]. Only for FMUs
+    /// that declare `canGetAndSetFMUstate`.
+    pub fn save_state(&self) -> Result<(), CallError> {
+        let mut st = self.saved.get();
+        // SAFETY: valid instance; `st` is null or a state this instance got.
+        let s = unsafe { (self.lib.fmi2GetFMUstate)(self.c, &mut st) };
+        self.saved.set(st);
+        self.check("fmi2GetFMUstate", s).map(|_| ())
+    }
+    /// `fmi2SetFMUstate` with the state of the last [`Slave::save_state`] (kept, so it
+    /// can be restored again).
+    pub fn restore_saved_state(&self) -> Result<(), CallError> {
+        let st = self.saved.get();
+        if st.is_null() {
+            return Err(self.misuse("fmi2SetFMUstate", "no state was saved".into()));
+        }
+        // SAFETY: valid instance and a state it got.
+        let s = unsafe { (self.lib.fmi2SetFMUstate)(self.c, st) };
+        self.check("fmi2SetFMUstate", s).map(|_| ())
+    }
     /// `fmi2GetFMUstate` then `fmi2SerializeFMUstate`, freeing the state.
     pub fn serialize_state(&self) -> Result<Vec<u8>, CallError> {
         let mut st: fmi2FMUstate = std::ptr::null_mut();
@@ -1258,8 +1282,14 @@ impl Slave {
 
 impl Drop for Slave {
     fn drop(&mut self) {
-        // SAFETY: the instance is valid and freed exactly once.
-        unsafe { (self.lib.fmi2FreeInstance)(self.c) }
+        let mut st = self.saved.get();
+        // SAFETY: the instance is valid and freed exactly once, after its saved state.
+        unsafe {
+            if !st.is_null() {
+                (self.lib.fmi2FreeFMUstate)(self.c, &mut st);
+            }
+            (self.lib.fmi2FreeInstance)(self.c)
+        }
         if let Some(key) = &self.once_key {
             live_instances(|live| {
                 if let Some(n) = live.get_mut(key) {

@@ -1,10 +1,15 @@
 //! `Fmi.CoSimulation`: an imported Co-Simulation FMU as a block of a netlist, stepped
 //! as a sampled subsystem. At each communication point `t_k = t0 + k·h` (a time event)
-//! every FMU block first steps from `t_{k-1}` to `t_k` with the inputs it sampled at
-//! `t_{k-1}` and reads its outputs (Jacobi order: all step before any is given new
-//! inputs), then samples its inputs at `t_k` from the system evaluated with the new
-//! outputs. Outputs are held constant between points (zero-order hold), so the FMU
-//! block has no feedthrough and the native blocks are integrated exactly in between.
+//! the FMU steps from `t_{k-1}` to `t_k` and its outputs are read. In Jacobi order (the
+//! default) it steps with the inputs it sampled at `t_{k-1}`, before any block is given
+//! new inputs; in Gauss–Seidel order ([`Master::gauss_seidel`]) it is given its inputs
+//! at `t_k` just before it steps, after the blocks it depends on stepped. Between points
+//! the outputs are held (zero-order hold) or extrapolated linearly from the last two
+//! points ([`Extrapolation`]): functions of time only, so the FMU block has no
+//! feedthrough and the native blocks are integrated exactly in between. With
+//! [`Master::max_output_jump`] a step that the FMU discards, or over which an output
+//! moves by more than the bound, is taken again from the saved FMU state in halved
+//! substeps within the same interval (inputs held, as in the step itself).
 
 use std::sync::{Mutex, MutexGuard};
 
@@ -14,6 +19,7 @@ use spindle_fmi::description::{
     Causality, ModelDescription, ScalarVariable, UnitDefinition, VariableType,
 };
 use spindle_fmi::import::{Fmu, Interface as FmiInterface, Slave};
+use spindle_fmi::types::fmi2Status;
 
 use super::StartValue;
 
@@ -22,6 +28,42 @@ pub const CO_SIMULATION: &str = "Fmi.CoSimulation";
 
 /// Communication points closer than this fraction of a step count as that point.
 const GRID_SLACK: f64 = 1e-9;
+
+/// At most this many halvings of a rejected step (substeps of h/1024).
+const MAX_HALVINGS: u32 = 10;
+
+/// How the outputs continue between communication points.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Extrapolation {
+    /// Held at the value of the last point (zero-order hold): error O(h).
+    Hold,
+    /// The line through the last two points (first-order hold): error O(h²) for
+    /// smooth outputs; Integer and Boolean outputs stay held.
+    Linear,
+}
+
+/// The master algorithm's settings of one FMU block (netlist modifiers `order`,
+/// `extrapolation`, `maxOutputJump`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Master {
+    /// Step in Gauss–Seidel order ([`Block::gauss_seidel`]) instead of Jacobi.
+    pub gauss_seidel: bool,
+    pub extrapolation: Extrapolation,
+    /// Reject a step over which a Real output changes by more than this (SI), or that
+    /// the FMU discards, and take it again in halved substeps. Needs
+    /// `canGetAndSetFMUstate`.
+    pub max_output_jump: Option<f64>,
+}
+
+impl Default for Master {
+    fn default() -> Self {
+        Self {
+            gauss_seidel: false,
+            extrapolation: Extrapolation::Hold,
+            max_output_jump: None,
+        }
+    }
+}
 
 /// How a port's values convert between the FMU's unit and SI: `si = factor·fmu + offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -53,12 +95,24 @@ struct State {
     /// Index of the last communication point reached.
     k: u64,
     outputs: Vec<f64>,
+    /// The outputs at the point before (for linear extrapolation), once there is one.
+    previous: Option<Vec<f64>>,
+    /// Steps rejected and repeated in substeps so far.
+    rejected: u64,
+}
+
+/// How one try at a communication step ended.
+enum Try {
+    Accepted,
+    /// An output moved by more than the bound, or the FMU discarded the step.
+    Rejected,
 }
 
 /// An imported Co-Simulation FMU as a block.
 pub struct CoSimulationBlock {
     interface: Interface,
     step: f64,
+    master: Master,
     inputs: Vec<Channel>,
     outputs: Vec<Channel>,
     start_values: Vec<StartValue>,
@@ -129,12 +183,24 @@ fn start_of(v: &ScalarVariable, scale: Scale) -> f64 {
     scale.factor * raw + scale.offset
 }
 
+/// `base[i]` → (`base`, i), for the elements of an array the FMU lists one by one.
+fn array_element(name: &str) -> Option<(&str, usize)> {
+    let (base, rest) = name.strip_suffix(']')?.split_once('[')?;
+    let i = rest.parse().ok()?;
+    (!base.is_empty()).then_some((base, i))
+}
+
+/// The ports of one causality: one scalar port per variable, except that consecutive
+/// variables `base[1]` … `base[n]` of the same kind and unit (an exported vector) are
+/// one vector port `base` of size n.
 fn ports(
     md: &ModelDescription,
     causality: Causality,
 ) -> Result<(Vec<PortSpec>, Vec<Channel>), String> {
-    let mut specs = Vec::new();
-    let mut channels = Vec::new();
+    let mut specs: Vec<PortSpec> = Vec::new();
+    let mut channels: Vec<Channel> = Vec::new();
+    // the array base of the last port, while it can still grow
+    let mut open: Option<String> = None;
     for v in md.variables.iter().filter(|v| v.causality == causality) {
         let Some(kind) = kind_of(v) else {
             return Err(format!(
@@ -143,21 +209,39 @@ fn ports(
             ));
         };
         let (unit, scale) = port_unit(md, v)?;
-        let description = v.description.clone().unwrap_or_else(|| match kind {
-            Kind::Real => format!("FMU {causality} {}", v.name),
-            Kind::Integer => format!("FMU {causality} {} (Integer)", v.name),
-            Kind::Boolean => format!("FMU {causality} {} (Boolean, 0/1)", v.name),
-        });
-        let mut spec = PortSpec::scalar(&v.name, &unit, &description);
-        if causality == Causality::Input {
-            spec = spec.with_default(start_of(v, scale));
-        }
-        specs.push(spec);
+        let element = array_element(&v.name);
+        let extends = match (element, &open, specs.last(), channels.last()) {
+            (Some((base, i)), Some(b), Some(last), Some(c)) => {
+                b == base && i == last.size + 1 && last.unit == unit && c.kind == kind
+            }
+            _ => false,
+        };
         channels.push(Channel {
             vr: v.value_reference,
             kind,
             scale,
         });
+        if extends {
+            if let Some(last) = specs.last_mut() {
+                last.size += 1;
+            }
+            continue;
+        }
+        let (name, first) = match element {
+            Some((base, 1)) => (base.to_string(), true),
+            _ => (v.name.clone(), false),
+        };
+        open = first.then(|| name.clone());
+        let description = v.description.clone().unwrap_or_else(|| match kind {
+            Kind::Real => format!("FMU {causality} {name}"),
+            Kind::Integer => format!("FMU {causality} {name} (Integer)"),
+            Kind::Boolean => format!("FMU {causality} {name} (Boolean, 0/1)"),
+        });
+        let mut spec = PortSpec::scalar(&name, &unit, &description);
+        if causality == Causality::Input {
+            spec = spec.with_default(start_of(v, scale));
+        }
+        specs.push(spec);
     }
     Ok((specs, channels))
 }
@@ -188,6 +272,7 @@ impl CoSimulationBlock {
         fmu: &Fmu,
         name: &str,
         step: f64,
+        master: Master,
         params: Params,
         start_values: Vec<StartValue>,
     ) -> Result<Self, String> {
@@ -195,6 +280,18 @@ impl CoSimulationBlock {
             return Err(format!("communicationStep must be positive, not {step}"));
         }
         let md = &fmu.description;
+        if let Some(bound) = master.max_output_jump {
+            if !(bound > 0.0) {
+                return Err(format!("maxOutputJump must be positive, not {bound}"));
+            }
+            if !md.co_simulation.as_ref().is_some_and(|cs| cs.can_get_and_set_fmu_state) {
+                return Err(
+                    "maxOutputJump needs an FMU that can save and restore its state \
+                     (canGetAndSetFMUstate=\"true\" in its CoSimulation element)"
+                        .into(),
+                );
+            }
+        }
         let (in_specs, inputs) = ports(md, Causality::Input)?;
         let (out_specs, outputs) = ports(md, Causality::Output)?;
         let initial: Vec<f64> = md
@@ -213,6 +310,7 @@ impl CoSimulationBlock {
         Ok(Self {
             interface,
             step,
+            master,
             inputs,
             outputs,
             start_values,
@@ -222,8 +320,15 @@ impl CoSimulationBlock {
                 t0: 0.0,
                 k: 0,
                 outputs: initial,
+                previous: None,
+                rejected: 0,
             }),
         })
+    }
+
+    /// How many steps were rejected and repeated in substeps so far.
+    pub fn rejected_steps(&self) -> u64 {
+        self.state().rejected
     }
 
     fn state(&self) -> MutexGuard<'_, State> {
@@ -252,7 +357,71 @@ impl CoSimulationBlock {
         s.initialised = true;
         s.t0 = t0;
         s.k = 0;
+        s.previous = None;
         self.read_outputs(s).map_err(e)
+    }
+
+    /// One communication step from `from` to `to`, with the inputs already set: one
+    /// `fmi2DoStep`, or with `maxOutputJump` tries in 1, 2, 4, … substeps from the
+    /// state saved before, until one is accepted. After the last halving the step is
+    /// accepted with a jump (a discontinuity of the FMU's output), never with a discard.
+    fn step_interval(&self, s: &mut State, from: f64, to: f64) -> Result<(), String> {
+        let e = |e: spindle_fmi::import::CallError| e.to_string();
+        let Some(bound) = self.master.max_output_jump else {
+            s.slave.do_step(from, to - from).map_err(e)?;
+            return self.read_outputs(s).map_err(e);
+        };
+        s.slave.save_state().map_err(e)?;
+        let start = s.outputs.clone();
+        for halvings in 0..=MAX_HALVINGS {
+            if halvings > 0 {
+                s.rejected += 1;
+                s.slave.restore_saved_state().map_err(e)?;
+                s.outputs.copy_from_slice(&start);
+            }
+            let last = halvings == MAX_HALVINGS;
+            if let Try::Accepted = self.substeps(s, from, to, 1 << halvings, bound, last)? {
+                return Ok(());
+            }
+        }
+        Err(format!(
+            "fmi2DoStep discarded the step from t = {from} s even in {} substeps",
+            1u32 << MAX_HALVINGS
+        ))
+    }
+
+    /// The interval in `n` equal substeps, reading the outputs after each; rejected at
+    /// the first substep the FMU discards or (unless `accept_jumps`) over which a Real
+    /// output changes by more than `bound`.
+    fn substeps(
+        &self,
+        s: &mut State,
+        from: f64,
+        to: f64,
+        n: u32,
+        bound: f64,
+        accept_jumps: bool,
+    ) -> Result<Try, String> {
+        let at = |i: u32| from + (to - from) * f64::from(i) / f64::from(n);
+        let mut before = s.outputs.clone();
+        for i in 0..n {
+            match s.slave.do_step(at(i), at(i + 1) - at(i)) {
+                Ok(_) => {}
+                Err(err) if err.status == fmi2Status::fmi2Discard => return Ok(Try::Rejected),
+                Err(err) => return Err(err.to_string()),
+            }
+            self.read_outputs(s).map_err(|e| e.to_string())?;
+            let jumped = self
+                .outputs
+                .iter()
+                .zip(s.outputs.iter().zip(&before))
+                .any(|(c, (y, y0))| c.kind == Kind::Real && (y - y0).abs() > bound);
+            if jumped && !accept_jumps {
+                return Ok(Try::Rejected);
+            }
+            before.copy_from_slice(&s.outputs);
+        }
+        Ok(Try::Accepted)
     }
 
     fn set_inputs(&self, slave: &Slave, u: &[f64]) -> Result<(), spindle_fmi::import::CallError> {
@@ -290,8 +459,23 @@ impl Block for CoSimulationBlock {
         Feedthrough::None
     }
 
-    fn outputs_eval(&self, _t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
-        y.copy_from_slice(&self.state().outputs);
+    fn outputs_eval(&self, t: f64, _x: &[f64], _u: &[f64], y: &mut [f64]) {
+        let s = self.state();
+        y.copy_from_slice(&s.outputs);
+        let Some(previous) = s.previous.as_ref() else {
+            return;
+        };
+        // the line through the last two points, continued past the last one
+        let a = (t - self.point(&s, s.k)) / self.step;
+        for ((y, y0), c) in y.iter_mut().zip(previous).zip(&self.outputs) {
+            if c.kind == Kind::Real {
+                *y += a * (*y - y0);
+            }
+        }
+    }
+
+    fn gauss_seidel(&self) -> bool {
+        self.master.gauss_seidel
     }
 
     fn next_time_event(&self, t: f64) -> Option<f64> {
@@ -316,18 +500,23 @@ impl Block for CoSimulationBlock {
             return Ok(());
         }
         let from = self.point(&s, s.k);
-        s.slave
-            .do_step(from, next - from)
-            .map_err(|e| e.to_string())?;
+        let last = s.outputs.clone();
+        self.step_interval(&mut s, from, next)?;
+        if self.master.extrapolation == Extrapolation::Linear {
+            s.previous = Some(last);
+        }
         s.k += 1;
-        self.read_outputs(&mut s).map_err(|e| e.to_string())
+        Ok(())
     }
 
     fn sample_inputs(&self, t: f64, u: &[f64], start: bool) -> Result<bool, String> {
         let mut s = self.state();
+        // Jacobi: the inputs at the point reached, for the next step; Gauss–Seidel: the
+        // inputs at the point about to be reached, for the step to it.
+        let ahead = u64::from(self.master.gauss_seidel);
         if start {
             self.initialise(&mut s, t, u)?;
-        } else if (t - self.point(&s, s.k)).abs() <= GRID_SLACK * self.step {
+        } else if (t - self.point(&s, s.k + ahead)).abs() <= GRID_SLACK * self.step {
             self.set_inputs(&s.slave, u).map_err(|e| e.to_string())?;
         }
         Ok(true)

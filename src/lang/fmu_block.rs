@@ -1,7 +1,8 @@
 //! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`:
 //! an imported FMU as a block instance. The FMU is loaded here (its path relative to
-//! the model file), its inputs and outputs become the ports, and every other modifier
-//! names an FMU variable to set before initialisation.
+//! the model file), its inputs and outputs become the ports, `order`, `extrapolation`
+//! and `maxOutputJump` choose the master algorithm, and every other modifier names an
+//! FMU variable to set before initialisation.
 
 use std::path::PathBuf;
 
@@ -10,10 +11,17 @@ use spindle_fmi::description::Causality;
 use spindle_fmi::import::Fmu;
 
 use super::*;
-use crate::fmu_import::block::{self as fmu_block, CoSimulationBlock, CO_SIMULATION};
+use crate::fmu_import::block::{
+    self as fmu_block, CoSimulationBlock, Extrapolation, Master, CO_SIMULATION,
+};
 
 const FILE: &str = "fmu";
 const STEP: &str = "communicationStep";
+const ORDER: &str = "order";
+const EXTRAPOLATION: &str = "extrapolation";
+const MAX_JUMP: &str = "maxOutputJump";
+/// The modifiers that configure the block rather than name an FMU variable.
+const SETTINGS: [&str; 5] = [FILE, STEP, ORDER, EXTRAPOLATION, MAX_JUMP];
 
 impl Elaborator<'_> {
     /// One `Fmi.CoSimulation` instance (arrays of FMU blocks are not supported).
@@ -166,11 +174,12 @@ impl Elaborator<'_> {
         };
         let mut params = Params::new();
         params.values.insert(STEP.into(), ParamValue::Real(step));
+        let master = self.master_settings(mods, &mut params)?;
         let mut start_values = Vec::new();
         let mut ok = true;
         for (m, v) in mods
             .iter()
-            .filter(|(m, _)| m.name.name != FILE && m.name.name != STEP)
+            .filter(|(m, _)| !SETTINGS.contains(&m.name.name.as_str()))
         {
             match self.fmu_start_value(&fmu, m, v) {
                 Ok((sv, p)) => {
@@ -186,13 +195,62 @@ impl Elaborator<'_> {
         if !ok {
             return None;
         }
-        match CoSimulationBlock::new(&fmu, name, step, params, start_values) {
+        match CoSimulationBlock::new(&fmu, name, step, master, params, start_values) {
             Ok(b) => Some(b),
             Err(e) => {
                 self.err(c.name.span, format!("{}: {e}", path.display()), None);
                 None
             }
         }
+    }
+
+    /// The master algorithm's modifiers (`order`, `extrapolation`, `maxOutputJump`),
+    /// recorded in `params` for `spindle check`; `None` after reporting a bad value.
+    fn master_settings(
+        &mut self,
+        mods: &[(Modifier, Value)],
+        params: &mut Params,
+    ) -> Option<Master> {
+        let mut master = Master::default();
+        let mut ok = true;
+        for (m, v) in mods {
+            let key = m.name.name.as_str();
+            let set = match (key, &v.v) {
+                (ORDER, Val::Str(order)) if order == "jacobi" || order == "gaussSeidel" => {
+                    master.gauss_seidel = order == "gaussSeidel";
+                    params
+                        .values
+                        .insert("gaussSeidel".into(), ParamValue::Bool(master.gauss_seidel));
+                    true
+                }
+                (EXTRAPOLATION, Val::Num(n)) if v.dim.is_none() && (*n == 0.0 || *n == 1.0) => {
+                    master.extrapolation = if *n == 0.0 {
+                        Extrapolation::Hold
+                    } else {
+                        Extrapolation::Linear
+                    };
+                    params.values.insert(EXTRAPOLATION.into(), ParamValue::Real(*n));
+                    true
+                }
+                (MAX_JUMP, Val::Num(x)) if *x > 0.0 => {
+                    master.max_output_jump = Some(*x);
+                    params.values.insert(MAX_JUMP.into(), ParamValue::Real(*x));
+                    true
+                }
+                (ORDER | EXTRAPOLATION | MAX_JUMP, _) => false,
+                _ => true,
+            };
+            if !set {
+                let expected = match key {
+                    ORDER => "\"jacobi\" or \"gaussSeidel\"",
+                    EXTRAPOLATION => "0 (hold) or 1 (linear)",
+                    _ => "a positive number (in the outputs' SI units)",
+                };
+                self.err(m.value.span, format!("`{key}` must be {expected}"), None);
+                ok = false;
+            }
+        }
+        ok.then_some(master)
     }
 
     /// The start value of the FMU variable a modifier names.
