@@ -139,6 +139,18 @@ fn bad_fmu_block_declarations_are_located_errors() {
             "must be positive",
         ),
         ("fmu = \"DrivenMsd.fmu\"", "needs `communicationStep"),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = 1e-3, order = \"seidel\"",
+            "`order` must be \"jacobi\" or \"gaussSeidel\"",
+        ),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = 1e-3, extrapolation = 2",
+            "`extrapolation` must be 0 (hold) or 1 (linear)",
+        ),
+        (
+            "fmu = \"DrivenMsd.fmu\", communicationStep = 1e-3, maxOutputJump = 0",
+            "`maxOutputJump` must be a positive number",
+        ),
     ];
     for (k, (mods, expected)) in cases.iter().enumerate() {
         let text = format!(
@@ -267,4 +279,367 @@ fn a_misspelt_fmu_block_type_suggests_it() {
         err.contains("Fmi.CoSimulation") && err.contains("Typo.mo:2:3"),
         "{err}"
     );
+}
+
+/// The value at each output time after any event there (the last row of a time).
+fn after_events(path: &Path, column: &str) -> Vec<(f64, f64)> {
+    let (header, rows) = read_csv(path);
+    let col = header
+        .iter()
+        .position(|h| h == column)
+        .unwrap_or_else(|| panic!("no column {column} in {}", path.display()));
+    let mut series: Vec<(f64, f64)> = Vec::new();
+    for r in rows {
+        match series.last_mut() {
+            Some(last) if last.0 == r[0] => last.1 = r[col],
+            _ => series.push((r[0], r[col])),
+        }
+    }
+    series
+}
+
+/// Runs `model` in `dir` with `-p` settings and returns `column` after events.
+fn run(dir: &Path, model: &str, params: &[String], column: &str) -> Vec<(f64, f64)> {
+    let out = dir.join(format!("{model}-{}.csv", params.join("_")));
+    let m = dir.join(format!("{model}.mo"));
+    let mut args = vec![
+        "simulate".to_string(),
+        m.to_string_lossy().into(),
+        "--out".into(),
+        out.to_string_lossy().into(),
+    ];
+    for p in params {
+        args.extend(["-p".into(), p.clone()]);
+    }
+    spindle_ok(&args.iter().map(String::as_str).collect::<Vec<_>>());
+    after_events(&out, column)
+}
+
+const OMEGA: f64 = 2.0 * std::f64::consts::PI;
+
+/// A sine FMU into an integrator FMU, both in the given order; the integrator is
+/// declared first, so Gauss–Seidel has to find the signal flow to step it second.
+fn chain_model(dir: &Path, order: &str) -> String {
+    let name = format!("Chain_{order}");
+    let text = format!(
+        "model {name} \"sine FMU into integrator FMU\"\n  \
+         Fmi.CoSimulation acc(fmu = \"Accumulator.fmu\", communicationStep = 0.01, order = \"{order}\") \"integral\";\n  \
+         Fmi.CoSimulation src(fmu = \"SineSource.fmu\", communicationStep = 0.01, order = \"{order}\") \"sine\";\n  \
+         output Real y \"the integral\";\nequation\n  connect(src.y, acc.u);\n  connect(acc.y, y);\n  \
+         annotation(experiment(StopTime = 1, Interval = 0.01, Tolerance = 1e-9));\nend {name};\n"
+    );
+    std::fs::write(dir.join(format!("{name}.mo")), text).unwrap();
+    name
+}
+
+#[test]
+fn gauss_seidel_feeds_a_chain_the_same_point_and_jacobi_the_one_before() {
+    let dir = setup("block-chain", &["SineSource", "Accumulator"]);
+    let h = 0.01;
+    let jacobi = run(&dir, &chain_model(&dir, "jacobi"), &[], "y");
+    let gs = run(&dir, &chain_model(&dir, "gaussSeidel"), &[], "y");
+    assert_eq!(jacobi.len(), 101);
+    // The integrator FMU holds its input over each step: Jacobi gives it sin(ω·t_{k-1})
+    // (the left Riemann sum of ∫sin), Gauss–Seidel sin(ω·t_k) (the right sum).
+    let mut left = 0.0;
+    for (k, ((t, yj), (_, yg))) in jacobi.iter().zip(&gs).enumerate() {
+        let right = left + h * (OMEGA * t).sin();
+        assert!(
+            (yj - left).abs() < 1e-9,
+            "Jacobi at t = {t}: {yj} vs {left}"
+        );
+        assert!(
+            (yg - right).abs() < 1e-9,
+            "Gauss–Seidel at t = {t}: {yg} vs {right}"
+        );
+        // both are first order, with opposite errors −(h/2)·sin(ωt) and +(h/2)·sin(ωt)
+        let exact = (1.0 - (OMEGA * t).cos()) / OMEGA;
+        let lead = 0.5 * h * (OMEGA * t).sin();
+        assert!((yj - exact + lead).abs() < 0.05 * h, "k = {k}");
+        assert!((yg - exact - lead).abs() < 0.05 * h, "k = {k}");
+        left = right;
+    }
+}
+
+#[test]
+fn linear_extrapolation_makes_the_held_error_second_order() {
+    let dir = setup("block-extrapolation", &["SineSource"]);
+    let worst = |h: f64, extrapolation: u8| {
+        let y = run(
+            &dir,
+            "SineIntegrated",
+            &[format!("h={h}"), format!("extrapolation={extrapolation}")],
+            "y",
+        );
+        y.iter()
+            .map(|(t, y)| (y - (1.0 - (OMEGA * t).cos()) / OMEGA).abs())
+            .fold(0.0, f64::max)
+    };
+    for h in [0.01, 0.005] {
+        let (hold, linear) = (worst(h, 0), worst(h, 1));
+        println!("h = {h}: error {hold:.4e} held, {linear:.4e} extrapolated");
+        // Hold: the left Riemann sum, error (h/2)·max|sin| + O(h²).
+        assert!((hold / (0.5 * h) - 1.0).abs() < 0.03, "held: {hold}");
+        // Linear: −(5/12)·h²·(ẏ(t) − ẏ(0)) from the extrapolation, plus −ω·h²/2 from the
+        // first interval, held for want of a second point: at most ω·h²/2.
+        assert!(
+            (linear / (0.5 * OMEGA * h * h) - 1.0).abs() < 0.03,
+            "linear: {linear}"
+        );
+    }
+}
+
+#[test]
+fn exported_mass_spring_damper_alone_equals_the_native_run_at_the_points() {
+    let dir = setup("block-msd-alone", &[]);
+    export(
+        &dir,
+        "MassSpringDamper",
+        &[&fmu_common::model("models/mass_spring_damper.mo")],
+    );
+    let native = {
+        let out = dir.join("native.csv");
+        let m = fmu_common::model("models/mass_spring_damper.mo");
+        spindle_ok(&["simulate", &m, "--out", out.to_str().unwrap()]);
+        after_events(&out, "x")
+    };
+    let imported = run(&dir, "MsdWhole", &[], "x");
+    let peak = native.iter().map(|(_, x)| x.abs()).fold(0.0, f64::max);
+    assert!(peak > 0.5, "the step response moves: {peak}");
+    // Without inputs the FMU's outputs at its points are its own integration of the same
+    // equations: the runs agree within the solvers' tolerance (rtol 1e-8).
+    let worst = max_error(&native, &imported);
+    println!("mass-spring-damper alone: {worst:.3e} (peak {peak:.3})");
+    assert!(worst < 1e-5 * peak, "{worst}");
+}
+
+/// The four sensor positions of a run, after events.
+fn positions(dir: &Path, model: &str, params: &[String]) -> Vec<Vec<(f64, f64)>> {
+    let first = run(dir, model, params, "sensorPosition[1]");
+    let out = dir.join(format!("{model}-{}.csv", params.join("_")));
+    let mut all = vec![first];
+    for k in 2..=4 {
+        all.push(after_events(&out, &format!("sensorPosition[{k}]")));
+    }
+    all
+}
+
+fn worst_of(native: &[Vec<(f64, f64)>], other: &[Vec<(f64, f64)>]) -> f64 {
+    native
+        .iter()
+        .zip(other)
+        .map(|(a, b)| max_error(a, b))
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn rig_with_its_controller_imported_reproduces_the_native_rig_first_order_in_the_step() {
+    let dir = setup("block-rig", &["AmbRigController"]);
+    let native = positions(&dir, "AmbRigNative", &[]);
+    // The split netlist is the shipped rig: its run equals `models/amb_rig.mo`'s.
+    let shipped = {
+        let out = dir.join("amb_rig.csv");
+        let m = fmu_common::model("models/amb_rig.mo");
+        spindle_ok(&[
+            "simulate",
+            &m,
+            "--stop",
+            "0.02",
+            "--interval",
+            "1e-4",
+            "--rtol",
+            "1e-8",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        (1..=4)
+            .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
+            .collect::<Vec<_>>()
+    };
+    let peak = native
+        .iter()
+        .flatten()
+        .map(|(_, x)| x.abs())
+        .fold(0.0, f64::max);
+    assert!(peak > 1e-6, "the unbalance moves the rotor: {peak} m");
+    assert!(worst_of(&native, &shipped) < 1e-4 * peak);
+    // The controller rolls off at 3 kHz: a hold of 10 µs is 3 % of that period. The
+    // hold of the outputs and of the sampled inputs are each first order in h; linear
+    // extrapolation of the outputs leaves the inputs' hold (the FMU keeps its inputs
+    // constant over a step), so it stays first order, with a smaller constant.
+    for extrapolation in [0, 1] {
+        let err = |h: f64| {
+            let p = [format!("h={h}"), format!("extrapolation={extrapolation}")];
+            worst_of(&native, &positions(&dir, "AmbRigImported", &p))
+        };
+        let (coarse, fine) = (err(1e-5), err(5e-6));
+        println!(
+            "rig, controller imported, extrapolation {extrapolation}: {coarse:.3e} m at h = 10 µs, \
+             {fine:.3e} m at 5 µs (peak {peak:.3e} m)"
+        );
+        assert!(coarse < 0.04 * peak, "error {coarse} at h = 10 µs");
+        let ratio = coarse / fine;
+        assert!((1.8..2.8).contains(&ratio), "ratio {ratio} on halving h");
+    }
+}
+
+#[test]
+fn exported_rig_imported_back_equals_the_native_rig_at_the_points() {
+    let dir = setup("block-rig-whole", &[]);
+    let rig = fmu_common::model("models/amb_rig.mo");
+    export(&dir, "AmbRig", &[&rig]);
+    let out = dir.join("native.csv");
+    spindle_ok(&[
+        "simulate",
+        &rig,
+        "--stop",
+        "0.02",
+        "--interval",
+        "1e-4",
+        "--rtol",
+        "1e-8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let native: Vec<_> = (1..=4)
+        .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
+        .collect();
+    let imported = positions(&dir, "AmbRigWhole", &[]);
+    let peak = native
+        .iter()
+        .flatten()
+        .map(|(_, x)| x.abs())
+        .fold(0.0, f64::max);
+    // Its spin-speed input keeps its start value, so nothing is sampled: at the points
+    // the outputs are the FMU's own integration (rtol 1e-6, the rig's tolerance).
+    let worst = worst_of(&native, &imported);
+    println!("whole rig imported: {worst:.3e} m (peak {peak:.3e} m)");
+    assert!(worst < 1e-3 * peak, "{worst}");
+}
+
+/// The Reference FMUs' Van der Pol oscillator (forward Euler at a fixed 10 ms inside)
+/// as a block stepping every 0.1 s for 10 s: its outputs x0, x1 at the points, and how
+/// many steps were rejected.
+fn van_der_pol(max_output_jump: Option<f64>) -> (Vec<[f64; 2]>, u64) {
+    use spindle::fmu_import::block::{CoSimulationBlock, Master};
+    use spindle_components::{Block, Params};
+    let path =
+        Path::new(fmu_common::WORKSPACE).join("tests/data/fmus/reference-fmus/VanDerPol.fmu");
+    let fmu = spindle_fmi::import::Fmu::load(&path).unwrap();
+    let master = Master {
+        max_output_jump,
+        ..Master::default()
+    };
+    let block =
+        CoSimulationBlock::new(&fmu, "vdp", 0.1, master, Params::new(), Vec::new()).unwrap();
+    block.sample_inputs(0.0, &[], true).unwrap();
+    let mut y = [0.0; 2];
+    let mut out = Vec::new();
+    for k in 1..=100 {
+        let t = k as f64 * 0.1;
+        block.advance_sampled(t).unwrap();
+        block.outputs_eval(t, &[], &[], &mut y);
+        out.push(y);
+    }
+    (out, block.rejected_steps())
+}
+
+#[test]
+fn rejected_steps_are_repeated_from_the_saved_state_in_substeps() {
+    let (plain, none) = van_der_pol(None);
+    let (repeated, rejected) = van_der_pol(Some(0.05));
+    assert_eq!(none, 0);
+    // The oscillator's limit cycle has |x0| up to 2: steps moving x0 or x1 by more than
+    // 0.05 in 0.1 s are many.
+    let amplitude = plain.iter().map(|y| y[0].abs()).fold(0.0, f64::max);
+    assert!(
+        (1.9..2.1).contains(&amplitude),
+        "limit cycle amplitude {amplitude}"
+    );
+    assert!(rejected > 10, "only {rejected} steps rejected");
+    // Restored and retaken in substeps, the FMU takes the same Euler steps: the same
+    // outputs at every point (a step not rolled back would run ahead).
+    for (k, (a, b)) in plain.iter().zip(&repeated).enumerate() {
+        assert!(
+            (a[0] - b[0]).abs() < 1e-12 && (a[1] - b[1]).abs() < 1e-12,
+            "point {k}: {a:?} vs {b:?}"
+        );
+    }
+}
+
+#[test]
+fn an_exported_fmu_repeats_rejected_steps_consistently() {
+    let dir = setup("block-reject", &["DrivenMsd"]);
+    let plain = run(&dir, "MsdImported", &["h=0.004".into()], "x");
+    let repeated = run(
+        &dir,
+        "MsdImported",
+        &["h=0.004".into(), "plant.maxOutputJump=1e-4".into()],
+        "x",
+    );
+    // x moves by up to 0.2 m/s · 4 ms = 8e-4 m per step: most steps are rejected and
+    // retaken from Spindle's own saved state (the exporter declares canGetAndSetFMUstate);
+    // the FMU integrates to its tolerance either way.
+    let peak = plain.iter().map(|(_, x)| x.abs()).fold(0.0, f64::max);
+    let worst = max_error(&plain, &repeated);
+    assert!(worst < 1e-5 * peak, "{worst} (peak {peak})");
+}
+
+#[test]
+fn an_fmu_ending_the_simulation_is_not_repeated() {
+    let dir = scratch("block-stair-reject");
+    let m = stair_model(&dir);
+    let text = std::fs::read_to_string(&m).unwrap().replace(
+        "communicationStep = 0.1",
+        "communicationStep = 0.1, maxOutputJump = 1",
+    );
+    std::fs::write(&m, text).unwrap();
+    let o = spindle(&[
+        "simulate",
+        m.to_str().unwrap(),
+        "--out",
+        dir.join("s.csv").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(err.contains("ended the simulation at t = 9"), "{err}");
+}
+
+/// The closed loop of LoopNative.mo with both plant and controller as FMUs; the plant is
+/// declared first, so in Gauss–Seidel order it steps first (a loop has no signal-flow
+/// order) and the controller steps with the plant's position at the same point.
+fn loop_of_two_fmus(dir: &Path, order: &str, h: f64) -> String {
+    let name = format!("LoopTwo_{order}_{}", (h * 1e6).round());
+    let text = format!(
+        "model {name} \"plant and controller FMUs in a loop\"\n  \
+         Blocks.Sources.Step setpoint(height = 0.1, startTime = 0.2) \"setpoint (m)\";\n  \
+         Fmi.CoSimulation plant(fmu = \"DrivenMsd.fmu\", communicationStep = {h}, m = 2, order = \"{order}\") \"plant\";\n  \
+         Fmi.CoSimulation ctrl(fmu = \"Controller.fmu\", communicationStep = {h}, order = \"{order}\") \"controller\";\n  \
+         output Real x(unit = \"m\") \"position (m)\";\nequation\n  connect(setpoint.y, ctrl.xRef);\n  \
+         connect(plant.x, ctrl.x);\n  connect(ctrl.F, plant.F);\n  connect(plant.x, x);\n  \
+         annotation(experiment(StopTime = 3, Interval = 0.01, Tolerance = 1e-9));\nend {name};\n"
+    );
+    std::fs::write(dir.join(format!("{name}.mo")), text).unwrap();
+    name
+}
+
+#[test]
+fn gauss_seidel_in_a_loop_of_two_fmus_shrinks_the_coupling_error() {
+    let dir = setup("block-loop-two", &["Controller", "DrivenMsd"]);
+    let native = run_x(&dir, "LoopNative", &[]);
+    let err = |order: &str, h: f64| {
+        max_error(
+            &native,
+            &run_x(&dir, &loop_of_two_fmus(&dir, order, h), &[]),
+        )
+    };
+    let (j, j2) = (err("jacobi", 2e-3), err("jacobi", 1e-3));
+    let (g, g2) = (err("gaussSeidel", 2e-3), err("gaussSeidel", 1e-3));
+    println!("loop of two FMUs: Jacobi {j:.3e} / {j2:.3e}, Gauss–Seidel {g:.3e} / {g2:.3e} at h = 2 / 1 ms");
+    // Both first order; the controller seeing the plant's new position instead of the
+    // one a step old takes one step of delay out of the loop.
+    for ratio in [j / j2, g / g2] {
+        assert!((1.8..2.2).contains(&ratio), "ratio {ratio}");
+    }
+    assert!(g < 0.5 * j, "Gauss–Seidel {g} vs Jacobi {j}");
 }

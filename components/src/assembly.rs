@@ -2200,7 +2200,11 @@ impl Plan {
     /// the block before it advances). In a loop of such blocks, and between unrelated
     /// ones, the netlist's order decides.
     fn gauss_seidel_order(&self, asm: &Assembly, ft_pairs: &[Vec<(usize, usize)>]) -> Vec<usize> {
-        let is_gs: Vec<bool> = asm.instances.iter().map(|i| i.block.gauss_seidel()).collect();
+        let is_gs: Vec<bool> = asm
+            .instances
+            .iter()
+            .map(|i| i.block.gauss_seidel())
+            .collect();
         if !is_gs.contains(&true) {
             return Vec::new();
         }
@@ -3073,7 +3077,12 @@ impl System {
     pub fn sample_blocks(&mut self, t: f64, y: &[f64], start: bool) -> Result<bool, String> {
         let tb = self.block_time(t);
         if !start {
-            for inst in self.def.instances.iter().filter(|i| !i.block.gauss_seidel()) {
+            for inst in self
+                .def
+                .instances
+                .iter()
+                .filter(|i| !i.block.gauss_seidel())
+            {
                 inst.block
                     .advance_sampled(t)
                     .map_err(|e| format!("{}: {e}", inst.name))?;

@@ -281,10 +281,14 @@ impl CoSimulationBlock {
         }
         let md = &fmu.description;
         if let Some(bound) = master.max_output_jump {
-            if !(bound > 0.0) {
+            if bound.is_nan() || bound <= 0.0 {
                 return Err(format!("maxOutputJump must be positive, not {bound}"));
             }
-            if !md.co_simulation.as_ref().is_some_and(|cs| cs.can_get_and_set_fmu_state) {
+            if !md
+                .co_simulation
+                .as_ref()
+                .is_some_and(|cs| cs.can_get_and_set_fmu_state)
+            {
                 return Err(
                     "maxOutputJump needs an FMU that can save and restore its state \
                      (canGetAndSetFMUstate=\"true\" in its CoSimulation element)"
@@ -405,8 +409,14 @@ impl CoSimulationBlock {
         let at = |i: u32| from + (to - from) * f64::from(i) / f64::from(n);
         let mut before = s.outputs.clone();
         for i in 0..n {
-            match s.slave.do_step(at(i), at(i + 1) - at(i)) {
-                Ok(_) => {}
+            match s.slave.do_step_or_terminate(at(i), at(i + 1) - at(i)) {
+                Ok(None) => {}
+                Ok(Some(last)) => {
+                    return Err(format!(
+                        "the FMU ended the simulation at t = {last} s (fmi2DoStep returned \
+                         fmi2Discard with fmi2Terminated)"
+                    ))
+                }
                 Err(err) if err.status == fmi2Status::fmi2Discard => return Ok(Try::Rejected),
                 Err(err) => return Err(err.to_string()),
             }

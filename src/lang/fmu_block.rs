@@ -229,7 +229,9 @@ impl Elaborator<'_> {
                     } else {
                         Extrapolation::Linear
                     };
-                    params.values.insert(EXTRAPOLATION.into(), ParamValue::Real(*n));
+                    params
+                        .values
+                        .insert(EXTRAPOLATION.into(), ParamValue::Real(*n));
                     true
                 }
                 (MAX_JUMP, Val::Num(x)) if *x > 0.0 => {
