@@ -606,6 +606,24 @@ mod tests {
     }
 
     #[test]
+    fn consecutive_array_elements_are_one_vector_port() {
+        let mut md = description();
+        md.variables = ["p[1]", "p[2]", "p[3]", "q", "r[2]", "s[1]", "s[2]"]
+            .iter()
+            .map(|n| real(n, Some("m")))
+            .collect();
+        // an element in another unit starts a port of its own
+        md.variables.push(real("s[3]", Some("N")));
+        let (specs, channels) = ports(&md, Causality::Output).unwrap();
+        let shape: Vec<(&str, usize)> = specs.iter().map(|p| (p.name.as_str(), p.size)).collect();
+        assert_eq!(
+            shape,
+            [("p", 3), ("q", 1), ("r[2]", 1), ("s", 2), ("s[3]", 1)]
+        );
+        assert_eq!(channels.len(), 8);
+    }
+
+    #[test]
     fn netlist_values_are_typed_by_the_variable() {
         let mut v = real("k", None);
         assert_eq!(
