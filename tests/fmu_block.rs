@@ -465,9 +465,9 @@ fn rig_with_its_controller_imported_reproduces_the_native_rig_first_order_in_the
     assert!(worst_of(&native, &shipped) < 1e-4 * peak);
     // The controller rolls off at 3 kHz: a hold of 10 µs is 3 % of that period. The
     // hold of the outputs and of the sampled inputs are each first order in h; linear
-    // extrapolation of the outputs leaves the inputs' hold (the FMU keeps its inputs
-    // constant over a step), so it stays first order, with a smaller constant.
-    for extrapolation in [0, 1] {
+    // extrapolation of the outputs, with the inputs held at their estimate at the middle
+    // of each step, is second order (the controller has no direct feedthrough).
+    for (extrapolation, order) in [(0, 1.8..2.8), (1, 3.5..4.6)] {
         let err = |h: f64| {
             let p = [format!("h={h}"), format!("extrapolation={extrapolation}")];
             worst_of(&native, &positions(&dir, "AmbRigImported", &p))
@@ -477,9 +477,9 @@ fn rig_with_its_controller_imported_reproduces_the_native_rig_first_order_in_the
             "rig, controller imported, extrapolation {extrapolation}: {coarse:.3e} m at h = 10 µs, \
              {fine:.3e} m at 5 µs (peak {peak:.3e} m)"
         );
-        assert!(coarse < 0.04 * peak, "error {coarse} at h = 10 µs");
+        assert!(coarse < 0.03 * peak, "error {coarse} at h = 10 µs");
         let ratio = coarse / fine;
-        assert!((1.8..2.8).contains(&ratio), "ratio {ratio} on halving h");
+        assert!(order.contains(&ratio), "ratio {ratio} on halving h");
     }
 }
 

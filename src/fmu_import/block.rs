@@ -5,8 +5,9 @@
 //! new inputs; in Gauss–Seidel order ([`Master::gauss_seidel`]) it is given its inputs
 //! at `t_k` just before it steps, after the blocks it depends on stepped. Between points
 //! the outputs are held (zero-order hold) or extrapolated linearly from the last two
-//! points ([`Extrapolation`]): functions of time only, so the FMU block has no
-//! feedthrough and the native blocks are integrated exactly in between. With
+//! points ([`Extrapolation`], which then also holds the inputs at their estimate at the
+//! middle of the step): functions of time only, so the FMU block has no feedthrough
+//! and the native blocks are integrated exactly in between. With
 //! [`Master::max_output_jump`] a step that the FMU discards, or over which an output
 //! moves by more than the bound, is taken again from the saved FMU state in halved
 //! substeps within the same interval (inputs held, as in the step itself).
@@ -37,8 +38,9 @@ const MAX_HALVINGS: u32 = 10;
 pub enum Extrapolation {
     /// Held at the value of the last point (zero-order hold): error O(h).
     Hold,
-    /// The line through the last two points (first-order hold): error O(h²) for
-    /// smooth outputs; Integer and Boolean outputs stay held.
+    /// The line through the last two points (first-order hold), and the Real inputs
+    /// held over a step at their linear estimate at its middle: error O(h²) for smooth
+    /// signals; Integer and Boolean ports stay held.
     Linear,
 }
 
@@ -97,6 +99,9 @@ struct State {
     outputs: Vec<f64>,
     /// The outputs at the point before (for linear extrapolation), once there is one.
     previous: Option<Vec<f64>>,
+    /// The inputs sampled at the point before (for the linear estimate of the inputs
+    /// over a step).
+    last_inputs: Option<Vec<f64>>,
     /// Steps rejected and repeated in substeps so far.
     rejected: u64,
 }
@@ -325,6 +330,7 @@ impl CoSimulationBlock {
                 k: 0,
                 outputs: initial,
                 previous: None,
+                last_inputs: None,
                 rejected: 0,
             }),
         })
@@ -362,7 +368,29 @@ impl CoSimulationBlock {
         s.t0 = t0;
         s.k = 0;
         s.previous = None;
+        s.last_inputs = Some(u.to_vec());
         self.read_outputs(s).map_err(e)
+    }
+
+    /// The inputs to hold over a step from the ones sampled now. Held as sampled, or
+    /// with linear extrapolation their value at the middle of the step estimated from
+    /// the last two samples: the midpoint rule, second order for smooth inputs. In
+    /// Jacobi order the samples are the step's start and the point before (extrapolated
+    /// half a step on); in Gauss–Seidel order its start and end (their mean).
+    fn held_inputs(&self, s: &mut State, u: &[f64]) -> Vec<f64> {
+        let mut held = u.to_vec();
+        if self.master.extrapolation == Extrapolation::Linear {
+            if let Some(before) = &s.last_inputs {
+                let towards = if self.master.gauss_seidel { -0.5 } else { 0.5 };
+                for ((x, x0), c) in held.iter_mut().zip(before).zip(&self.inputs) {
+                    if c.kind == Kind::Real {
+                        *x += towards * (*x - x0);
+                    }
+                }
+            }
+        }
+        s.last_inputs = Some(u.to_vec());
+        held
     }
 
     /// One communication step from `from` to `to`, with the inputs already set: one
@@ -527,7 +555,9 @@ impl Block for CoSimulationBlock {
         if start {
             self.initialise(&mut s, t, u)?;
         } else if (t - self.point(&s, s.k + ahead)).abs() <= GRID_SLACK * self.step {
-            self.set_inputs(&s.slave, u).map_err(|e| e.to_string())?;
+            let held = self.held_inputs(&mut s, u);
+            self.set_inputs(&s.slave, &held)
+                .map_err(|e| e.to_string())?;
         }
         Ok(true)
     }
