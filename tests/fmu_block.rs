@@ -1,7 +1,10 @@
 //! `Fmi.CoSimulation` blocks: Spindle-exported FMUs imported back into netlists
 //! (tests/models/fmu_block/) reproduce the all-native runs within the communication
 //! step's error, which is first order in the step (zero-order hold of the outputs, inputs
-//! sampled): halving the step halves the error.
+//! sampled): halving the step halves the error; second order with linear extrapolation.
+//! The master's options against closed forms: Gauss–Seidel against Jacobi on a chain
+//! (right and left Riemann sums) and in a loop, the extrapolation's error constants, and
+//! steps rejected and retaken from the saved FMU state.
 
 mod fmu_common;
 mod venv_common;
