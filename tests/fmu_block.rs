@@ -174,6 +174,22 @@ fn bad_fmu_block_declarations_are_located_errors() {
 }
 
 #[test]
+fn check_lists_exported_vectors_as_vector_ports() {
+    let dir = setup("block-check-vector", &["AmbRigController"]);
+    let m = dir.join("AmbRigImported.mo");
+    let o = spindle_ok(&["check", m.to_str().unwrap(), "-p", "extrapolation=1"]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    for line in [
+        "extrapolation = 1",
+        "input sensorVoltage[4] [V]",
+        "input omega [1/s]",
+        "output command[4] [V]",
+    ] {
+        assert!(text.contains(line), "missing {line:?} in:\n{text}");
+    }
+}
+
+#[test]
 fn check_lists_the_fmu_block_ports_with_their_units() {
     let dir = setup("block-check", &["Controller"]);
     let m = dir.join("LoopImported.mo");

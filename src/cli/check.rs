@@ -223,9 +223,14 @@ fn external_interface(s: &mut String, b: &crate::lang::elaborate::FlatBlock) {
     let ports = [("input", &b.inputs), ("output", &b.outputs)];
     for (kind, list) in ports {
         for p in list.iter() {
+            let size = if p.size > 1 {
+                format!("[{}]", p.size)
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "      {kind} {}{}  {}",
+                "      {kind} {}{size}{}  {}",
                 p.name,
                 unit_suffix(&p.unit),
                 p.description
