@@ -81,9 +81,11 @@
 //! velocities) forms no algebraic loop: the rotor is evaluated once for its motion
 //! outputs and again for its acceleration once the forces are known.
 
-use nalgebra::{Matrix3, Quaternion, Vector3};
+use nalgebra::{Matrix3, Matrix4, Matrix4x3, Quaternion, Vector3};
 
-use crate::block::{Block, BlockClass, BlockType, Feedthrough, Interface, PortSpec, StateSpec};
+use crate::block::{
+    Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec, StateSpec,
+};
 use crate::body::{quaternion_states, vec3, vector_states, with_loads, with_motion};
 use crate::params::{Param, ParamError};
 
@@ -215,6 +217,89 @@ pub fn quaternion_rate(q: &[f64], w: &Vector3<f64>) -> [f64; 4] {
     [q_dot.w, q_dot.i, q_dot.j, q_dot.k]
 }
 
+/// Partial derivatives `∂R/∂q_i` (i = 0…3) of [`rotation`], which normalises `q` first.
+///
+/// With `s = |q|²` and the quadratic form `P(q) = (q0² − |q_v|²)·I + 2·q_v·q_vᵀ +
+/// 2·q0·[q_v]×` (`[a]×` the cross-product matrix), `R = P/s` for any non-zero norm, so
+/// `∂R/∂q_i = (∂P/∂q_i − 2·q_i·R)/s` with `∂P/∂q0 = 2·(q0·I + [q_v]×)` and
+/// `∂P/∂q_a = 2·(−q_a·I + e_a·q_vᵀ + q_v·e_aᵀ + q0·[e_a]×)`. The normalisation makes
+/// `Σ q_i·∂R/∂q_i = 0`: changing the norm alone turns nothing. Zero for the zero
+/// quaternion, which [`rotation`] reads as the identity.
+pub fn rotation_partials(q: &[f64]) -> [Matrix3<f64>; 4] {
+    let s = q[..4].iter().map(|c| c * c).sum::<f64>();
+    if s.sqrt() <= f64::MIN_POSITIVE {
+        return [Matrix3::zeros(); 4];
+    }
+    let rot = rotation(q);
+    let qv = Vector3::new(q[1], q[2], q[3]);
+    let mut partials = [(Matrix3::identity() * q[0] + qv.cross_matrix()) * 2.0; 4];
+    for (a, d) in partials.iter_mut().enumerate().skip(1) {
+        let e = Vector3::ith(a - 1, 1.0);
+        *d = (Matrix3::identity() * -q[a]
+            + e * qv.transpose()
+            + qv * e.transpose()
+            + e.cross_matrix() * q[0])
+            * 2.0;
+    }
+    for (i, d) in partials.iter_mut().enumerate() {
+        *d = (*d - rot * (2.0 * q[i])) / s;
+    }
+    partials
+}
+
+/// Partial derivatives of [`quaternion_rate`]: `∂q̇/∂q` at fixed `w`, and `∂q̇/∂w`.
+///
+/// `(0, w) ⊗ q = (−w·q_v, q0·w + w × q_v)` is linear in `q`, with the matrix
+/// `Ω(w) = [0, −wᵀ; w, [w]×]`, and linear in `w`, with `[−q_vᵀ; q0·I − [q_v]×]`; the
+/// stabilising term adds `−λ·((|q|² − 1)·I + 2·q·qᵀ)` to `∂q̇/∂q`.
+pub fn quaternion_rate_partials(q: &[f64], w: &Vector3<f64>) -> (Matrix4<f64>, Matrix4x3<f64>) {
+    let qv = Vector3::new(q[1], q[2], q[3]);
+    let mut omega = Matrix4::zeros();
+    let mut by_w = Matrix4x3::zeros();
+    let spin = w.cross_matrix();
+    let carried = Matrix3::identity() * q[0] - qv.cross_matrix();
+    for a in 0..3 {
+        omega[(0, a + 1)] = -w[a];
+        omega[(a + 1, 0)] = w[a];
+        by_w[(0, a)] = -qv[a];
+        for b in 0..3 {
+            omega[(a + 1, b + 1)] = spin[(a, b)];
+            by_w[(a + 1, b)] = carried[(a, b)];
+        }
+    }
+    let q4 = nalgebra::Vector4::new(q[0], q[1], q[2], q[3]);
+    let norm = Matrix4::identity() * (q4.norm_squared() - 1.0) + q4 * q4.transpose() * 2.0;
+    (omega * 0.5 - norm * NORM_RATE, by_w * 0.5)
+}
+
+/// Rate of the Cardan angles `[σ, β, ρ]` of [`cardan_angles`] when the rotation matrix
+/// `r` moves at `d` (one `∂R/∂q_i`), on the branch [`cardan_angles`] takes:
+/// `∂atan2(y, x) = (x·∂y − y·∂x)/(x² + y²)`, `∂asin(z) = ∂z/√(1 − z²)`. At gimbal lock
+/// β is at its extreme ±90° and has no derivative: its rate is reported as zero.
+fn cardan_rates(r: &Matrix3<f64>, d: &Matrix3<f64>) -> [f64; 3] {
+    let atan2_rate = |y: f64, x: f64, dy: f64, dx: f64| {
+        let den = x * x + y * y;
+        if den > 0.0 {
+            (x * dy - y * dx) / den
+        } else {
+            0.0
+        }
+    };
+    if r[(0, 0)].hypot(r[(0, 1)]) < GIMBAL_LOCK {
+        let sigma = atan2_rate(r[(2, 1)], r[(1, 1)], d[(2, 1)], d[(1, 1)]);
+        return [sigma, 0.0, 0.0];
+    }
+    let cos_beta = (1.0 - r[(0, 2)].clamp(-1.0, 1.0).powi(2)).sqrt();
+    let beta = if cos_beta > 0.0 {
+        d[(0, 2)] / cos_beta
+    } else {
+        0.0
+    };
+    let sigma = atan2_rate(-r[(1, 2)], r[(2, 2)], -d[(1, 2)], d[(2, 2)]);
+    let rho = atan2_rate(-r[(0, 1)], r[(0, 0)], -d[(0, 1)], d[(0, 0)]);
+    [sigma, beta, rho]
+}
+
 /// The kinematic quantities of one state vector.
 struct Motion {
     r: Vector3<f64>,
@@ -222,6 +307,46 @@ struct Motion {
     rot: Matrix3<f64>,
     l: Vector3<f64>,
     w: Vector3<f64>,
+}
+
+/// How the kinematic quantities move with the attitude and momentum states.
+struct MotionPartials {
+    /// `∂R/∂q_i`.
+    rot: [Matrix3<f64>; 4],
+    /// `∂w/∂q_i`.
+    w: [Vector3<f64>; 4],
+    /// `∂w/∂L = R·I⁻¹·Rᵀ`, the inverse inertia tensor in ground axes.
+    w_l: Matrix3<f64>,
+}
+
+/// Output offsets for `n` attachment points (the order of [`RigidRotor6::declare`]).
+struct Layout {
+    cg: usize,
+    acc: usize,
+    rot: usize,
+    w: usize,
+    spin: usize,
+    spin_angle: usize,
+    energy: usize,
+    momentum: usize,
+    cardan: usize,
+}
+
+impl Layout {
+    fn of(n: usize) -> Self {
+        let cg = 6 * n;
+        Self {
+            cg,
+            acc: cg + 6,
+            rot: cg + 9,
+            w: cg + 18,
+            spin: cg + 21,
+            spin_angle: cg + 22,
+            energy: cg + 23,
+            momentum: cg + 24,
+            cardan: cg + 27,
+        }
+    }
 }
 
 impl RigidRotor6 {
@@ -363,9 +488,14 @@ impl RigidRotor6 {
         }
     }
 
+    /// Lever from the c.g. to attachment point `k`, body axes.
+    fn arm(&self, k: usize) -> Vector3<f64> {
+        Vector3::new(0.0, 0.0, self.point_z[k]) - self.cg
+    }
+
     /// Lever from the c.g. to attachment point `k`, ground components.
     fn lever(&self, rot: &Matrix3<f64>, k: usize) -> Vector3<f64> {
-        rot * (Vector3::new(0.0, 0.0, self.point_z[k]) - self.cg)
+        rot * self.arm(k)
     }
 
     fn point_force(u: &[f64], k: usize) -> Vector3<f64> {
@@ -378,6 +508,144 @@ impl RigidRotor6 {
             .sum();
         total / self.m + self.g
     }
+
+    /// `∂R/∂q`, and through `w = R·I⁻¹·Rᵀ·L` by the product rule
+    /// `∂w/∂q_i = ∂R/∂q_i·I⁻¹·Rᵀ·L + R·I⁻¹·(∂R/∂q_i)ᵀ·L` and `∂w/∂L = R·I⁻¹·Rᵀ`.
+    fn motion_partials(&self, x: &[f64], s: &Motion) -> MotionPartials {
+        let rot = rotation_partials(&x[X_Q..X_Q + 4]);
+        let body_w = self.inertia_inv * (s.rot.transpose() * s.l);
+        let w = rot.map(|d| d * body_w + s.rot * (self.inertia_inv * (d.transpose() * s.l)));
+        MotionPartials {
+            rot,
+            w,
+            w_l: s.rot * self.inertia_inv * s.rot.transpose(),
+        }
+    }
+
+    /// Partial derivatives of the spin speed `Ω = w·n`, `n = R·e_z` (also `φ̇`):
+    /// `∂Ω/∂q_i = ∂w/∂q_i·n + w·∂R/∂q_i·e_z` and `∂Ω/∂L = nᵀ·R·I⁻¹·Rᵀ`.
+    fn spin_partials(s: &Motion, p: &MotionPartials) -> ([f64; 4], Vector3<f64>) {
+        let axis = s.rot.column(2);
+        let by_q = std::array::from_fn(|i| p.w[i].dot(&axis) + s.w.dot(&p.rot[i].column(2)));
+        (by_q, p.w_l * axis)
+    }
+
+    /// Partial derivatives of the outputs. The point motions `r + R·a_k` and
+    /// `v + w × R·a_k` (`a_k` the body-axis arm) give `∂/∂q_i = ∂R/∂q_i·a_k` and
+    /// `∂w/∂q_i × R·a_k + w × ∂R/∂q_i·a_k`, `∂/∂L = −[R·a_k]×·R·I⁻¹·Rᵀ`; the kinetic
+    /// energy `½·(m·|v|² + Lᵀ·R·I⁻¹·Rᵀ·L)` gives `m·v`, `w` and `½·L·∂w/∂q_i`.
+    fn output_jacobian(&self, s: &Motion, p: &MotionPartials, jac: &mut dyn BlockJacobian) {
+        let n = self.point_count();
+        let o = Layout::of(n);
+        for k in 0..n {
+            let arm = self.arm(k);
+            let lever = s.rot * arm;
+            let by_l = -lever.cross_matrix() * p.w_l;
+            for c in 0..3 {
+                jac.dy_dx(3 * k + c, X_R + c, 1.0);
+                jac.dy_dx(3 * (n + k) + c, X_V + c, 1.0);
+                for l in 0..3 {
+                    jac.dy_dx(3 * (n + k) + c, X_L + l, by_l[(c, l)]);
+                }
+            }
+            for (i, (d_rot, d_w)) in p.rot.iter().zip(&p.w).enumerate() {
+                let d_lever = d_rot * arm;
+                let d_vel = d_w.cross(&lever) + s.w.cross(&d_lever);
+                for c in 0..3 {
+                    jac.dy_dx(3 * k + c, X_Q + i, d_lever[c]);
+                    jac.dy_dx(3 * (n + k) + c, X_Q + i, d_vel[c]);
+                }
+            }
+        }
+        let (spin_q, spin_l) = Self::spin_partials(s, p);
+        for c in 0..3 {
+            jac.dy_dx(o.cg + c, X_R + c, 1.0);
+            jac.dy_dx(o.cg + 3 + c, X_V + c, 1.0);
+            for k in 0..n {
+                jac.dy_du(o.acc + c, 3 * k + c, 1.0 / self.m);
+            }
+            jac.dy_dx(o.momentum + c, X_L + c, 1.0);
+            jac.dy_dx(o.spin, X_L + c, spin_l[c]);
+            jac.dy_dx(o.energy, X_V + c, self.m * s.v[c]);
+            jac.dy_dx(o.energy, X_L + c, s.w[c]);
+            for l in 0..3 {
+                jac.dy_dx(o.w + c, X_L + l, p.w_l[(c, l)]);
+            }
+        }
+        for (i, (d_rot, d_w)) in p.rot.iter().zip(&p.w).enumerate() {
+            for e in 0..9 {
+                jac.dy_dx(o.rot + e, X_Q + i, d_rot[(e / 3, e % 3)]);
+            }
+            for (a, rate) in cardan_rates(&s.rot, d_rot).into_iter().enumerate() {
+                jac.dy_dx(o.cardan + a, X_Q + i, rate);
+            }
+            for c in 0..3 {
+                jac.dy_dx(o.w + c, X_Q + i, d_w[c]);
+            }
+            jac.dy_dx(o.spin, X_Q + i, spin_q[i]);
+            jac.dy_dx(o.energy, X_Q + i, 0.5 * d_w.dot(&s.l));
+        }
+        jac.dy_dx(o.spin_angle, X_PHI, 1.0);
+    }
+
+    /// Partial derivatives of the state derivatives. The moment
+    /// `Σ R·a_k × F_k + M + τ·R·e_z` gives `[R·a_k]×` for each force, `I` and `n` for
+    /// the moment and the torque, and `Σ ∂R/∂q_i·a_k × F_k + τ·∂R/∂q_i·e_z` for the
+    /// attitude; the quaternion rate depends on `q` directly and through `w`:
+    /// `∂q̇/∂q|_w + ∂q̇/∂w·∂w/∂q` and `∂q̇/∂w·∂w/∂L` — the gyroscopic coupling.
+    fn derivative_jacobian(
+        &self,
+        x: &[f64],
+        u: &[f64],
+        s: &Motion,
+        p: &MotionPartials,
+        jac: &mut dyn BlockJacobian,
+    ) {
+        let n = self.point_count();
+        let (u_moment, u_torque) = (3 * n, 3 * n + 3);
+        let axis = s.rot.column(2);
+        for c in 0..3 {
+            jac.dx_dx(X_R + c, X_V + c, 1.0);
+            jac.dx_du(X_L + c, u_moment + c, 1.0);
+            jac.dx_du(X_L + c, u_torque, axis[c]);
+        }
+        let mut moment_q = [Vector3::zeros(); 4];
+        for k in 0..n {
+            let arm = self.arm(k);
+            let force = Self::point_force(u, k);
+            let lever = (s.rot * arm).cross_matrix();
+            for r in 0..3 {
+                jac.dx_du(X_V + r, 3 * k + r, 1.0 / self.m);
+                for c in 0..3 {
+                    jac.dx_du(X_L + r, 3 * k + c, lever[(r, c)]);
+                }
+            }
+            for (m, d_rot) in moment_q.iter_mut().zip(&p.rot) {
+                *m += (d_rot * arm).cross(&force);
+            }
+        }
+        let torque = u[u_torque];
+        let (rate_q, rate_w) = quaternion_rate_partials(&x[X_Q..X_Q + 4], &s.w);
+        let rate_l = rate_w * p.w_l;
+        let (spin_q, spin_l) = Self::spin_partials(s, p);
+        for (i, d_rot) in p.rot.iter().enumerate() {
+            let moment = moment_q[i] + torque * d_rot.column(2);
+            let rate = rate_q.column(i) + rate_w * p.w[i];
+            for c in 0..3 {
+                jac.dx_dx(X_L + c, X_Q + i, moment[c]);
+            }
+            for r in 0..4 {
+                jac.dx_dx(X_Q + r, X_Q + i, rate[r]);
+            }
+            jac.dx_dx(X_PHI, X_Q + i, spin_q[i]);
+        }
+        for c in 0..3 {
+            for r in 0..4 {
+                jac.dx_dx(X_Q + r, X_L + c, rate_l[(r, c)]);
+            }
+            jac.dx_dx(X_PHI, X_L + c, spin_l[c]);
+        }
+    }
 }
 
 impl Block for RigidRotor6 {
@@ -388,7 +656,7 @@ impl Block for RigidRotor6 {
     /// Only the c.g. acceleration depends directly on the point forces.
     fn feedthrough(&self) -> Feedthrough {
         let n = self.point_count();
-        let acc = 6 * n + 6;
+        let acc = Layout::of(n).acc;
         Feedthrough::Pairs(
             (0..3)
                 .flat_map(|i| (0..n).map(move |k| (acc + i, 3 * k + i)))
@@ -441,6 +709,17 @@ impl Block for RigidRotor6 {
         dx[X_V..X_V + 3].copy_from_slice(self.acceleration(u).as_slice());
         dx[X_L..X_L + 3].copy_from_slice(total_moment.as_slice());
         dx[X_PHI] = s.w.dot(&axis);
+    }
+
+    /// Exact partial derivatives, derived in [`rotation_partials`],
+    /// [`quaternion_rate_partials`] and the helpers of the outputs and the state
+    /// derivatives. The inputs (point forces, moment, torque) enter linearly.
+    fn jacobian(&self, _t: f64, x: &[f64], u: &[f64], jac: &mut dyn BlockJacobian) -> bool {
+        let s = self.motion(x);
+        let p = self.motion_partials(x, &s);
+        self.output_jacobian(&s, &p, jac);
+        self.derivative_jacobian(x, u, &s, &p, jac);
+        true
     }
 
     /// Turning about the body's own spin axis at the spin rate Ω = w·axis: the attitude
@@ -591,6 +870,278 @@ mod tests {
             assert!((d - s).abs() < 1e-9, "state {k}: {dx:?} vs {drift:?}");
         }
         assert!(dx[X_Q..X_Q + 4].iter().any(|d| d.abs() > 100.0));
+    }
+
+    /// A state off the unit sphere (|q| = 1.004, which the physics must not see) and
+    /// general loads: forces of tens of newtons at each point, a moment and a torque.
+    fn general_point(b: &dyn Block) -> (Vec<f64>, Vec<f64>) {
+        let mut x = start(b);
+        for q in &mut x[X_Q..X_Q + 4] {
+            *q *= 1.004;
+        }
+        x[X_PHI] = 0.8;
+        let nu = b.inputs().iter().map(|p| p.size).sum::<usize>();
+        let u = (0..nu)
+            .map(|i| 30.0 * (0.7 * i as f64 + 0.3).sin())
+            .collect();
+        (x, u)
+    }
+
+    #[test]
+    fn jacobian_matches_central_differences_at_general_states() {
+        use crate::rotors::test_support::check_jacobian_h;
+        let cases: [&[(&str, ParamValue)]; 4] = [
+            // spinning, tilted, nutating, moving, with static and dynamic unbalance
+            &[
+                real("spin0", 3000.0),
+                vector("angles0", &[0.3, -0.5, 1.2]),
+                vector("w0", &[0.4, -0.7, 0.2]),
+                vector("r0", &[0.1, 0.2, -0.3]),
+                vector("v0", &[0.5, -0.2, 0.1]),
+                real("e", 2e-4),
+                real("misalignment", 0.02),
+                real("misalignmentPhase", 0.7),
+                vector("pointZ", &[-0.04, 0.05, 0.0]),
+            ],
+            // full speed the other way round (60,000 rpm), carried by a turning frame
+            &[
+                real("spin0", -6283.2),
+                vector("angles0", &[0.01, 0.02, -2.0]),
+                vector("w0", &[0.3, 0.1, 0.0]),
+            ],
+            // at rest, tilted, moving: no gyroscopic terms, only the levers
+            &[
+                vector("angles0", &[-1.0, 0.4, 2.5]),
+                vector("v0", &[-3.0, 1.0, 0.2]),
+                real("e", 1e-3),
+            ],
+            // near the Cardan angles' gimbal lock (β = 80°)
+            &[
+                real("spin0", 500.0),
+                vector("angles0", &[0.5, 1.4, -0.3]),
+                vector("w0", &[-0.2, 0.5, 0.1]),
+            ],
+        ];
+        for params in cases {
+            let b = build(&TYPE, params);
+            let (x, u) = general_point(b.as_ref());
+            // Steps of 1e-6·max(|value|, 1): every function here is smooth on that scale,
+            // and the kinetic energy (4e5 J at full speed) keeps its round-off below 1e-7
+            // of its row.
+            check_jacobian_h(b.as_ref(), 0.0, &x, &u, 1e-6, 1.0);
+        }
+    }
+
+    #[test]
+    fn jacobian_stays_finite_at_gimbal_lock() {
+        use crate::rotors::test_support::{sizes, DenseJac};
+        let b = build(
+            &TYPE,
+            &[
+                real("spin0", 100.0),
+                vector("angles0", &[0.3, FRAC_PI_2, 0.5]),
+            ],
+        );
+        let (x, u) = general_point(b.as_ref());
+        let (ny, nx, nu) = sizes(b.as_ref());
+        let mut jac = DenseJac::new(ny, nx, nu);
+        assert!(b.jacobian(0.0, &x, &u, &mut jac));
+        assert!(jac.m.iter().all(|v| v.is_finite()));
+    }
+
+    /// The rotor with its analytic Jacobian hidden: the integrator differences it.
+    struct Differenced(Box<dyn Block>);
+
+    impl Block for Differenced {
+        fn interface(&self) -> &Interface {
+            self.0.interface()
+        }
+        fn feedthrough(&self) -> Feedthrough {
+            self.0.feedthrough()
+        }
+        fn outputs_eval(&self, t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
+            self.0.outputs_eval(t, x, u, y)
+        }
+        fn derivatives(&self, t: f64, x: &[f64], u: &[f64], dx: &mut [f64]) {
+            self.0.derivatives(t, x, u, dx)
+        }
+    }
+
+    /// `rotor` at 1000 rad/s in two radial bearings and an axial one in a free
+    /// `Vehicle.Frame` that tumbles at 0.6 rad/s: the rotor's gyroscopic moment and the
+    /// frame's turning reach each other only through the bearings. The rotor starts
+    /// 20 µm off centre, so it also whirls.
+    fn rotor_in_tumbling_frame(rotor: Box<dyn Block>) -> crate::System {
+        use crate::assembly::{Assembly, PortRef};
+        use std::collections::BTreeMap;
+        let mut asm = Assembly::new();
+        let frame = BTreeMap::from([
+            (
+                "points".to_string(),
+                ParamValue::Matrix(vec![
+                    vec![0.0, 0.0, -0.038],
+                    vec![0.0, 0.0, 0.038],
+                    vec![0.0, 0.0, 0.0],
+                ]),
+            ),
+            ("angles0".into(), ParamValue::Vector(vec![0.1, -0.2, 0.3])),
+            ("w0".into(), ParamValue::Vector(vec![0.5, -0.3, 0.2])),
+        ]);
+        asm.add_from_library("frame", "Vehicle.Frame", frame)
+            .unwrap();
+        asm.add_block("rotor", rotor).unwrap();
+        let bearings = [
+            ("bearingA", "Bearings.RadialSpringDamper"),
+            ("bearingB", "Bearings.RadialSpringDamper"),
+            ("bearingO", "Bearings.AxialSpringDamper"),
+        ];
+        for (k, (name, class)) in bearings.into_iter().enumerate() {
+            asm.add_from_library(name, class, BTreeMap::new()).unwrap();
+            let wire = |asm: &mut Assembly, a: PortRef, b: PortRef| asm.connect(a, b).unwrap();
+            for e in 0..3 {
+                let el = |inst: &str, port: &str, i: usize| PortRef::element(inst, port, i);
+                for (body, end) in [("frame", "a"), ("rotor", "b")] {
+                    let p = 3 * k + e;
+                    wire(
+                        &mut asm,
+                        el(body, "pointPosition", p),
+                        el(name, &format!("position_{end}"), e),
+                    );
+                    wire(
+                        &mut asm,
+                        el(body, "pointVelocity", p),
+                        el(name, &format!("velocity_{end}"), e),
+                    );
+                    wire(
+                        &mut asm,
+                        el(name, &format!("force_{end}"), e),
+                        el(body, "pointForce", p),
+                    );
+                }
+            }
+            wire(
+                &mut asm,
+                PortRef::new("frame", "R"),
+                PortRef::new(name, "R_a"),
+            );
+        }
+        asm.build().unwrap()
+    }
+
+    fn tumbling_rotor(analytic: bool) -> Box<dyn Block> {
+        let spin = 1000.0;
+        let frame_angles = [0.1, -0.2, 0.3];
+        let b = build(
+            &TYPE,
+            &[
+                real("spin0", spin),
+                real("e", 1e-5),
+                vector("angles0", &frame_angles),
+                vector("w0", &[0.5, -0.3, 0.2]),
+                vector("r0", &[2e-5, -1e-5, 0.0]),
+                vector("pointZ", &[-0.038, 0.038, 0.0]),
+            ],
+        );
+        if analytic {
+            b
+        } else {
+            Box::new(Differenced(b))
+        }
+    }
+
+    /// A dense `∂f/∂y` from a built system.
+    struct DenseSink {
+        n: usize,
+        a: Vec<f64>,
+    }
+
+    impl spindle_solver::JacobianSink for DenseSink {
+        fn add(&mut self, row: usize, col: usize, value: f64) {
+            self.a[row * self.n + col] += value;
+        }
+    }
+
+    #[test]
+    fn system_jacobian_through_the_bearings_matches_central_differences() {
+        use spindle_solver::DaeSystem;
+        let mut system = rotor_in_tumbling_frame(tumbling_rotor(true));
+        let n = system.size();
+        let mut y = system.initial_values_at(0.0);
+        let mut exact = DenseSink {
+            n,
+            a: vec![0.0; n * n],
+        };
+        assert!(system.jacobian(0.0, &y, &mut exact));
+        let (mut fp, mut fm) = (vec![0.0; n], vec![0.0; n]);
+        let mut fd = vec![0.0; n * n];
+        for j in 0..n {
+            let (save, h) = (y[j], 1e-6 * y[j].abs().max(1.0));
+            y[j] = save + h;
+            system.rhs(0.0, &y, &mut fp);
+            y[j] = save - h;
+            system.rhs(0.0, &y, &mut fm);
+            y[j] = save;
+            for i in 0..n {
+                fd[i * n + j] = (fp[i] - fm[i]) / (2.0 * h);
+            }
+        }
+        // The frame differences its own states forward (to ~1e-8 of a row): 1e-6.
+        let names = system.unknown_names();
+        for i in 0..n {
+            let row = &fd[i * n..(i + 1) * n];
+            let scale = row.iter().fold(1e-12, |m: f64, v| m.max(v.abs()));
+            for j in 0..n {
+                let (a, f) = (exact.a[i * n + j], row[j]);
+                assert!(
+                    (a - f).abs() <= 1e-6 * scale,
+                    "∂{}/∂{}: chain rule {a}, differences {f}",
+                    names[i],
+                    names[j]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn simulation_is_the_same_with_and_without_the_analytic_jacobian() {
+        use crate::simulation::{solver_options, Simulation};
+        use spindle_solver::DaeSystem;
+        let rtol = 1e-8;
+        let mut runs = Vec::new();
+        for analytic in [true, false] {
+            let mut system = rotor_in_tumbling_frame(tumbling_rotor(analytic));
+            let (n, y) = (system.size(), system.initial_values_at(0.0));
+            let mut probe = DenseSink {
+                n,
+                a: vec![0.0; n * n],
+            };
+            // With every block's own Jacobian the system's comes by the chain rule;
+            // without the rotor's, the integrator differences the whole system.
+            assert_eq!(system.jacobian(0.0, &y, &mut probe), analytic);
+            let options = solver_options(&system, rtol);
+            let mut sim = Simulation::new(system, 0.0, options).unwrap();
+            runs.push(sim.run(0.02, 5e-4, None, None).unwrap());
+        }
+        let (exact, differenced) = (&runs[0], &runs[1]);
+        assert_eq!(exact.names, differenced.names);
+        for (k, name) in exact.names.iter().enumerate() {
+            let (a, b) = (&exact.columns[k], &differenced.columns[k]);
+            let scale = a.iter().fold(0.0, |m: f64, v| m.max(v.abs()));
+            let diff = a
+                .iter()
+                .zip(b)
+                .fold(0.0, |m: f64, (p, q)| m.max((p - q).abs()));
+            // Columns at round-off zero (the free frame's constraint moment) excepted,
+            // both runs agree to well within the integration tolerance.
+            if scale > 1e-9 {
+                assert!(diff <= rtol * scale, "{name}: differs by {diff} of {scale}");
+            }
+        }
+        // Both Jacobians are far more accurate than Newton's tolerance needs, so the
+        // integrator takes the same steps; only the differences cost evaluations.
+        let (a, b) = (&exact.stats, &differenced.stats);
+        assert!(a.steps.abs_diff(b.steps) * 50 <= b.steps, "{a:?} vs {b:?}");
+        assert!(a.rhs_evaluations < b.rhs_evaluations, "{a:?} vs {b:?}");
     }
 
     #[test]
