@@ -63,6 +63,16 @@
 //! the equations are those in the frame turning with the spin, in which steady spin is
 //! an equilibrium: `spindle campbell` linearises there.
 //!
+//! # Jacobian
+//!
+//! The block gives its exact partial derivatives (`Block::jacobian`): the rotation
+//! matrix of the normalised quaternion ([`rotation_partials`]), the quaternion rate with
+//! its stabilising term ([`quaternion_rate_partials`]), and through `w = R·I⁻¹·Rᵀ·L` the
+//! gyroscopic coupling of attitude and momentum; the inputs enter linearly. A rotor
+//! among many on one body is then not differenced block by block. The co-rotating
+//! linearisation of `spindle campbell` differences the whole system instead, as the
+//! spin drift has no analytic Jacobian.
+//!
 //! # Cardan angles (outputs only)
 //!
 //! `cardanAngles = [σ, β, ρ]` follow the thesis' x → y′ → z″ sequence:
