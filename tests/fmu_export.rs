@@ -79,13 +79,39 @@ fn description_lists_interface_parameters_and_states_correctly() {
         );
     }
     assert_eq!(by(Causality::Parameter)[..3], ["m", "c", "fMax"]);
-    // States as locals, calculated; InitialUnknowns = the outputs and the calculated
-    // parameters, in index order.
-    assert!(by(Causality::Local).len() >= 4);
+    // States as locals, calculated, each followed (after all states) by its derivative;
+    // InitialUnknowns = the outputs, the calculated parameters, the states and their
+    // derivatives, in index order.
     let index =
         |names: &[&str]| -> Vec<usize> { names.iter().map(|n| md.index_of(n).unwrap()).collect() };
+    let states = ["velocity.x", "position.x", "filter.x", "filter.xd"];
+    let ders = states.map(|s| format!("der({s})"));
+    let ders: Vec<&str> = ders.iter().map(String::as_str).collect();
+    assert_eq!(by(Causality::Local), [&states[..], &ders[..]].concat());
+    for (s, d) in states.iter().zip(&ders) {
+        match &md.variable(d).unwrap().ty {
+            VariableType::Real { derivative, .. } => {
+                assert_eq!(*derivative, md.index_of(s), "{d}")
+            }
+            other => panic!("{d}: {other:?}"),
+        }
+    }
+    assert_eq!(
+        md.derivatives.iter().map(|u| u.index).collect::<Vec<_>>(),
+        index(&ders)
+    );
+    // Model Exchange with the Co-Simulation identifier; the limiter's and the dead
+    // zone's two corners each are the event indicators.
+    assert_eq!(md.model_exchange.as_ref().unwrap().model_identifier, "rig");
+    assert_eq!(md.number_of_event_indicators, 4);
     let outs = index(&["x", "v", "xf", "xd"]);
-    let mut unknowns = [outs.clone(), index(&calculated)].concat();
+    let mut unknowns = [
+        outs.clone(),
+        index(&calculated),
+        index(&states),
+        index(&ders),
+    ]
+    .concat();
     unknowns.sort();
     assert_eq!(
         md.initial_unknowns
@@ -148,6 +174,10 @@ fn overrides_and_interface_change_the_fmu_and_its_guid() {
         .iter()
         .all(|v| matches!(v.causality, Causality::Input | Causality::Output)));
     assert_eq!(io.variables.len(), 6);
+    assert!(
+        io.model_exchange.is_none() && io.co_simulation.is_some(),
+        "without its states the model cannot be integrated by an importer"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -179,8 +179,19 @@ fn instantiate_refuses_bad_arguments_without_crashing() {
         );
         assert!(!ok.is_null());
         (lib.fmi2FreeInstance)(ok);
+        let me = (lib.fmi2Instantiate)(
+            name.as_ptr(),
+            fmi2ModelExchange,
+            guid.as_ptr(),
+            uri.as_ptr(),
+            &cb,
+            0,
+            0,
+        );
+        assert!(!me.is_null(), "the FMU offers Model Exchange too");
+        (lib.fmi2FreeInstance)(me);
         for (ty, g, u) in [
-            (fmi2ModelExchange, guid.as_ptr(), uri.as_ptr()),
+            (7, guid.as_ptr(), uri.as_ptr()),
             (fmi2CoSimulation, bad_guid.as_ptr(), uri.as_ptr()),
             (fmi2CoSimulation, guid.as_ptr(), nowhere.as_ptr()),
             (fmi2CoSimulation, std::ptr::null(), uri.as_ptr()),

@@ -1,5 +1,6 @@
 //! The runtime library and the binary inside an exported FMU export all 34 FMI 2.0
-//! Co-Simulation functions (checked with libloading), the packed FMU has the standard
+//! Co-Simulation functions and the 10 that only Model Exchange has (checked with
+//! libloading), the packed FMU has the standard
 //! layout, and the shipped binary loads on glibc 2.17 and carries no debug information
 //! (read from its ELF dynamic symbol table and section headers).
 
@@ -8,11 +9,12 @@ mod venv_common;
 
 use fmu_common::*;
 use spindle_fmi::import::{missing_symbols, Fmu2Library};
-use spindle_fmi::FMI2_CS_FUNCTIONS;
+use spindle_fmi::{FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
 
 #[test]
-fn runtime_library_exports_all_34_functions() {
+fn runtime_library_exports_all_44_functions() {
     assert_eq!(FMI2_CS_FUNCTIONS.len(), 34);
+    assert_eq!(FMI2_ME_FUNCTIONS.len(), 10);
     let lib = runtime_lib();
     assert_eq!(
         missing_symbols(&lib).unwrap(),
@@ -20,7 +22,9 @@ fn runtime_library_exports_all_34_functions() {
         "{}",
         lib.display()
     );
-    let l = Fmu2Library::open(&lib).unwrap();
+    // Resolving both interfaces fails on the first symbol missing.
+    let l = Fmu2Library::open_for(&lib, true, true).unwrap();
+    assert!(l.cs.is_some() && l.me.is_some());
     assert_eq!(l.version(), "2.0");
     // SAFETY: returns a static C string.
     let platform = unsafe { std::ffi::CStr::from_ptr((l.fmi2GetTypesPlatform)()) };
@@ -47,6 +51,10 @@ fn exported_fmu_has_the_standard_layout_and_a_complete_binary() {
         spindle_fmi::ModelDescription::from_xml(std::str::from_utf8(&entries[0].data).unwrap())
             .unwrap();
     assert_eq!(md.co_simulation.as_ref().unwrap().model_identifier, "Rig_1");
+    assert_eq!(
+        md.model_exchange.as_ref().unwrap().model_identifier,
+        "Rig_1"
+    );
     assert_eq!(md.check(), Vec::<String>::new());
 
     let unpacked = dir.join("unpacked");
@@ -117,7 +125,7 @@ fn shipped_binary_needs_at_most_glibc_2_17_and_carries_no_debug_information() {
         );
     }
     assert_eq!(info.debug_sections(), Vec::<&str>::new());
-    for f in FMI2_CS_FUNCTIONS {
+    for f in FMI2_CS_FUNCTIONS.iter().chain(&FMI2_ME_FUNCTIONS) {
         assert!(
             info.exported_functions.iter().any(|e| e == f),
             "{f} not exported"
@@ -149,7 +157,7 @@ fn elf_reader_sees_the_glibc_versions_and_debug_sections_of_the_local_build() {
         info.needed_versions
     );
     assert!(info.debug_sections().contains(&".debug_line"));
-    for f in FMI2_CS_FUNCTIONS {
+    for f in FMI2_CS_FUNCTIONS.iter().chain(&FMI2_ME_FUNCTIONS) {
         assert!(
             info.exported_functions.iter().any(|e| e == f),
             "{f} not exported"

@@ -2573,11 +2573,23 @@ impl System {
     /// Start values with the tear variables solved (Newton with a finite-difference
     /// Jacobian) for the states' start values, the current inputs and time `t`.
     pub fn initial_values_at(&self, t: f64) -> Vec<f64> {
-        let t = self.block_time(t);
         let mut y = self.plan.x_start.clone();
+        // an unconverged start is left to the integrator's consistent initialisation
+        let _ = self.solve_tears(t, &mut y);
+        y
+    }
+
+    /// Solves the tear variables `y[state_count()..]` for the states in
+    /// `y[..state_count()]`, the current inputs and time `t`: Newton with a
+    /// finite-difference Jacobian from the tear values in `y` as the first guess (so a
+    /// caller evaluating nearby states converges in one or two iterations). Above 400
+    /// tear variables, fixed-point sweeps. `Err` gives the largest residual left when
+    /// it did not converge (to 1e-9 of the tears' scale).
+    pub fn solve_tears(&self, t: f64, y: &mut [f64]) -> Result<(), String> {
+        let t = self.block_time(t);
         let nt = self.plan.n_tears();
         if nt == 0 {
-            return y;
+            return Ok(());
         }
         let ns = self.plan.n_states;
         let mut s = self.plan.scratch();
@@ -2587,46 +2599,54 @@ impl System {
         let resid = |y: &[f64], f: &mut [f64], s: &mut Scratch| {
             self.plan.rhs(&self.def.instances, &self.inputs, t, y, f, s);
         };
+        let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let converged = |y: &[f64], r: &[f64], tol: f64| {
+            r.iter().all(|v| v.is_finite()) && largest(r) <= tol * (1.0 + largest(&y[ns..]))
+        };
         if nt > 400 {
-            // too many for a dense Newton here: fixed-point sweeps, the solver finishes
+            // too many for a dense Newton here: fixed-point sweeps
             for _ in 0..3 {
-                resid(&y, &mut f, &mut s);
+                resid(y, &mut f, &mut s);
                 for k in 0..nt {
                     y[ns + k] -= f[ns + k];
                 }
             }
-            return y;
-        }
-        let mut jac = vec![0.0; nt * nt];
-        for _ in 0..30 {
-            resid(&y, &mut f, &mut s);
-            let r = &f[ns..];
-            if !r.iter().all(|v| v.is_finite()) {
-                break;
-            }
-            let scale = 1.0 + y[ns..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if r.iter().fold(0.0f64, |m, v| m.max(v.abs())) <= 1e-13 * scale {
-                break;
-            }
-            for j in 0..nt {
-                let h = 1e-7 * (1.0 + y[ns + j].abs());
-                let save = y[ns + j];
-                y[ns + j] = save + h;
-                resid(&y, &mut f2, &mut s);
-                y[ns + j] = save;
-                for i in 0..nt {
-                    jac[i * nt + j] = (f2[ns + i] - f[ns + i]) / h;
+        } else {
+            let mut jac = vec![0.0; nt * nt];
+            for _ in 0..30 {
+                resid(y, &mut f, &mut s);
+                if !f[ns..].iter().all(|v| v.is_finite()) || converged(y, &f[ns..], 1e-13) {
+                    break;
+                }
+                for j in 0..nt {
+                    let h = 1e-7 * (1.0 + y[ns + j].abs());
+                    let save = y[ns + j];
+                    y[ns + j] = save + h;
+                    resid(y, &mut f2, &mut s);
+                    y[ns + j] = save;
+                    for i in 0..nt {
+                        jac[i * nt + j] = (f2[ns + i] - f[ns + i]) / h;
+                    }
+                }
+                let mut dz: Vec<f64> = f[ns..].iter().map(|v| -v).collect();
+                if !solve_dense(&mut jac, &mut dz, nt) {
+                    break;
+                }
+                for k in 0..nt {
+                    y[ns + k] += dz[k];
                 }
             }
-            let mut dz: Vec<f64> = f[ns..].iter().map(|v| -v).collect();
-            if !solve_dense(&mut jac, &mut dz, nt) {
-                break;
-            }
-            for k in 0..nt {
-                y[ns + k] += dz[k];
-            }
         }
-        y
+        resid(y, &mut f, &mut s);
+        if converged(y, &f[ns..], 1e-9) {
+            Ok(())
+        } else {
+            Err(format!(
+                "the algebraic loop did not converge at t = {t} s: largest residual {:e} of the tear variables {}",
+                largest(&f[ns..]),
+                self.torn_signals().join(", ")
+            ))
+        }
     }
 
     /// Algebraic loops whose equations are singular at the start values (at time `t`,

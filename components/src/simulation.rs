@@ -377,6 +377,18 @@ impl Simulation {
         let t = self.bdf.t();
         self.bdf.system_mut().eval_outputs(t, &self.ybuf, out);
     }
+    /// The continuous states' time derivatives at the current time (the first
+    /// [`System::state_count`] entries of the right-hand side).
+    pub fn state_derivatives(&mut self) -> Vec<f64> {
+        let _ = self.restart_if_needed();
+        self.ybuf.copy_from_slice(self.bdf.y());
+        let t = self.bdf.t();
+        let sys = self.bdf.system_mut();
+        let mut f = vec![0.0; sys.size()];
+        sys.rhs(t, &self.ybuf, &mut f);
+        f.truncate(sys.state_count());
+        f
+    }
     /// Values of all [`System::variables`] at the current time.
     pub fn variables(&mut self) -> Vec<f64> {
         let mut out = vec![0.0; self.bdf.system().variables().len()];

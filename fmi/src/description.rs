@@ -1,6 +1,6 @@
 //! `modelDescription.xml` of FMI 2.0: a data model, a writer (quick-xml) and a reader.
 //!
-//! Modelled: `CoSimulation`, `ModelExchange` (read only: Spindle exports Co-Simulation),
+//! Modelled: `ModelExchange`, `CoSimulation`,
 //! `UnitDefinitions`, `LogCategories`, `DefaultExperiment`, `ModelVariables` (Real, Integer, Boolean,
 //! String) and `ModelStructure` (`Outputs`, `Derivatives`, `InitialUnknowns`).
 //! [`ModelDescription::check`] applies the standard's consistency rules so that an
@@ -254,7 +254,6 @@ pub struct ModelDescription {
     pub variable_naming_convention: String,
     pub number_of_event_indicators: usize,
     pub co_simulation: Option<CoSimulation>,
-    /// Read from foreign FMUs; Spindle's own export writes Co-Simulation only.
     pub model_exchange: Option<ModelExchange>,
     pub unit_definitions: Vec<UnitDefinition>,
     /// (name, description)
@@ -630,6 +629,31 @@ impl ModelDescription {
         let nei = self.number_of_event_indicators.to_string();
         root.push_attribute(("numberOfEventIndicators", nei.as_str()));
         w.write_event(Event::Start(root))?;
+
+        if let Some(me) = &self.model_exchange {
+            let mut e = BytesStart::new("ModelExchange");
+            e.push_attribute(("modelIdentifier", me.model_identifier.as_str()));
+            e.push_attribute(("needsExecutionTool", b(me.needs_execution_tool)));
+            e.push_attribute((
+                "completedIntegratorStepNotNeeded",
+                b(me.completed_integrator_step_not_needed),
+            ));
+            e.push_attribute((
+                "canBeInstantiatedOnlyOncePerProcess",
+                b(me.can_be_instantiated_only_once_per_process),
+            ));
+            e.push_attribute((
+                "canNotUseMemoryManagementFunctions",
+                b(me.can_not_use_memory_management_functions),
+            ));
+            e.push_attribute(("canGetAndSetFMUstate", b(me.can_get_and_set_fmu_state)));
+            e.push_attribute(("canSerializeFMUstate", b(me.can_serialize_fmu_state)));
+            e.push_attribute((
+                "providesDirectionalDerivative",
+                b(me.provides_directional_derivative),
+            ));
+            w.write_event(Event::Empty(e))?;
+        }
 
         if let Some(cs) = &self.co_simulation {
             let mut e = BytesStart::new("CoSimulation");

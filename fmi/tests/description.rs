@@ -125,6 +125,53 @@ fn written_description_is_valid_and_reads_back_identically() {
 }
 
 #[test]
+fn model_exchange_with_derivatives_reads_back_identically() {
+    // One FMU with both interfaces: `ModelExchange` first (the schema's order), a
+    // state `mass.s` (index 5) and its derivative `der(mass.s)` in `Derivatives`.
+    let mut md = sample();
+    let mut me = ModelExchange::new("MassSpringDamper");
+    me.completed_integrator_step_not_needed = true;
+    me.can_not_use_memory_management_functions = true;
+    md.model_exchange = Some(me);
+    md.number_of_event_indicators = 2;
+    md.variables.push(ScalarVariable {
+        name: "der(mass.s)".into(),
+        value_reference: 4,
+        description: None,
+        causality: Causality::Local,
+        variability: Variability::Continuous,
+        initial: Some(Initial::Calculated),
+        ty: VariableType::Real {
+            unit: None,
+            start: None,
+            derivative: Some(5),
+            nominal: None,
+        },
+    });
+    md.derivatives = vec![Unknown::new(6)];
+    md.fill_model_structure();
+    assert_eq!(md.check(), Vec::<String>::new());
+    let unknowns: Vec<usize> = md.initial_unknowns.iter().map(|u| u.index).collect();
+    assert_eq!(
+        unknowns,
+        vec![2, 5, 6],
+        "the output, the state and its derivative"
+    );
+    let xml = md.to_xml();
+    let (me_at, cs_at) = (
+        xml.find("<ModelExchange").expect("ModelExchange written"),
+        xml.find("<CoSimulation").unwrap(),
+    );
+    assert!(me_at < cs_at, "{xml}");
+    assert!(
+        xml.contains("completedIntegratorStepNotNeeded=\"true\""),
+        "{xml}"
+    );
+    assert!(xml.contains("numberOfEventIndicators=\"2\""), "{xml}");
+    assert_eq!(ModelDescription::from_xml(&xml).unwrap(), md);
+}
+
+#[test]
 fn check_finds_the_usual_exporter_mistakes() {
     let mut md = sample();
     md.initial_unknowns.clear();

@@ -1,4 +1,4 @@
-//! `spindle export`: packs a model (or one library block) as an FMI 2.0 Co-Simulation
+//! `spindle export`: packs a model (or one library block) as an FMI 2.0 Model Exchange and Co-Simulation
 //! FMU. Nothing is compiled: the binary is the generic runtime (this crate's cdylib),
 //! which rebuilds the model from `resources/` at `fmi2Instantiate`.
 
@@ -27,7 +27,7 @@ const PORTABLE_DIR: [&str; 2] = ["x86_64-unknown-linux-gnu", "fmu"];
 
 #[derive(clap::Args, Debug)]
 #[command(
-    about = "Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU",
+    about = "Export a model (or one library block) as an FMI 2.0 FMU for Model Exchange and Co-Simulation",
     after_help = "The FMU's binary is Spindle's generic runtime library, copied, not compiled: \
 $SPINDLE_FMU_RUNTIME if set; else the portable build (glibc 2.17 baseline, no debug \
 information) in target/x86_64-unknown-linux-gnu/fmu/, made by `cargo zigbuild \
@@ -395,7 +395,12 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
         }
     };
     let vars = layout::variables(&view, &iface).map_err(CliError::Usage)?;
-    let md = layout::model_description(&view, &vars, &guid, &id);
+    let me_refusal = layout::model_exchange_refusal(&view, &iface);
+    if let Some(why) = &me_refusal {
+        eprintln!("note: {why}");
+    }
+    let offer_me = me_refusal.is_none();
+    let md = layout::model_description(&view, &vars, &guid, &id, offer_me);
     let problems = md.check();
     if !problems.is_empty() {
         return Err(CliError::Model(format!(
@@ -437,7 +442,7 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
         Entry::file(&format!("resources/{MANIFEST}"), manifest.to_json()),
         Entry::file(
             "documentation/index.html",
-            layout::documentation_html(&view, &vars, &guid),
+            layout::documentation_html(&view, &vars, &guid, offer_me),
         ),
     ];
     for (name, text) in files {
@@ -448,13 +453,15 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
     let n = |c| vars.iter().filter(|v| v.causality == c).count();
     use spindle_fmi::description::Causality as C;
     eprintln!(
-        "wrote {} ({} inputs, {} outputs, {} parameters, {} calculated parameters, {} states; GUID {guid}) in {:.2} s",
+        "wrote {} ({}; {} inputs, {} outputs, {} parameters, {} calculated parameters, {} states, {} event indicators; GUID {guid}) in {:.2} s",
         a.out.display(),
+        if offer_me { "Model Exchange and Co-Simulation" } else { "Co-Simulation" },
         n(C::Input),
         n(C::Output),
         n(C::Parameter),
         n(C::CalculatedParameter),
-        n(C::Local),
+        vars.iter().filter(|v| matches!(v.kind, layout::VarKind::State(_))).count(),
+        md.number_of_event_indicators,
         t_start.elapsed().as_secs_f64()
     );
     if a.check {

@@ -45,7 +45,7 @@ pub enum Command {
     Campbell(campbell::CampbellArgs),
     /// Steady-state synchronous (unbalance) response over a speed sweep.
     Response(response::ResponseArgs),
-    /// Export a model (or one library block) as an FMI 2.0 Co-Simulation FMU.
+    /// Export a model (or one library block) as an FMI 2.0 FMU (Model Exchange and Co-Simulation).
     Export(export::ExportArgs),
     /// Inspect an FMI 2.0 FMU: `spindle fmu info FILE.fmu`.
     Fmu(fmu::FmuArgs),

@@ -12,7 +12,9 @@ use spindle_components::assembly::{ParamInfo, VariableInfo};
 use spindle_components::{ParamValue, Simulation, System};
 
 use super::layout::{self, ModelView};
+use super::model_exchange::{EventUpdate, MeModel};
 use crate::model::{self, Experiment, Override};
+use spindle_solver::DaeSystem;
 
 /// A failed `advance_to`.
 #[derive(Clone, Debug, PartialEq)]
@@ -56,6 +58,19 @@ pub trait Backend: Send {
     /// given to `fmi2SetupExperiment`, if any.
     fn start(&mut self, t0: f64, tolerance: Option<f64>, stop: Option<f64>) -> Result<(), String>;
     fn advance_to(&mut self, t: f64) -> Result<(), StepError>;
+    /// The continuous states' time derivatives now (in any phase).
+    fn derivatives(&mut self) -> Result<Vec<f64>, String>;
+    /// Model Exchange: leaves initialisation at `t0` to be evaluated at the times and
+    /// states the importer sets, instead of integrating.
+    fn start_model_exchange(&mut self, t0: f64) -> Result<(), String>;
+    /// Model Exchange: the time of the next evaluations.
+    fn set_time(&mut self, t: f64) -> Result<(), String>;
+    /// Model Exchange: the continuous states (as many as the view has, all finite).
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String>;
+    /// Model Exchange: the zero-crossing functions now.
+    fn event_indicators(&mut self) -> Result<Vec<f64>, String>;
+    /// Model Exchange: handles the events due now (`fmi2NewDiscreteStates`).
+    fn event_update(&mut self) -> Result<EventUpdate, String>;
     fn time(&self) -> f64;
     /// Everything needed to continue exactly from here, as bytes.
     fn save(&mut self) -> Result<Vec<u8>, String>;
@@ -79,6 +94,8 @@ enum Phase {
     /// Before `fmi2ExitInitializationMode`: the built system, not yet integrating.
     Pending(System),
     Running(Box<super::run::Run>),
+    /// Model Exchange after initialisation: evaluated, not integrated.
+    Me(Box<MeModel>),
     /// Temporarily moved out (only during a transition).
     Empty,
 }
@@ -140,6 +157,7 @@ pub fn model_view(m: &model::Model) -> ModelView {
         calculated: m.calculated.clone(),
         states,
         state_nominals: sys.nominals()[..sys.state_count()].to_vec(),
+        event_indicators: sys.root_count(),
         experiment: m.experiment.clone(),
     }
 }
@@ -168,6 +186,13 @@ impl SpindleBackend {
 
     fn invalidate(&mut self) {
         self.outputs = None;
+    }
+
+    fn me(&mut self) -> Result<&mut MeModel, String> {
+        match &mut self.phase {
+            Phase::Me(m) => Ok(m),
+            _ => Err("the model is not initialised for Model Exchange".into()),
+        }
     }
 
     /// Rebuilds the model through `model::load_file` with the export's overrides and
@@ -294,6 +319,7 @@ impl Backend for SpindleBackend {
                 let _ = r.materialise();
                 r.sim.set_input(i, v);
             }
+            Phase::Me(m) => m.set_input(i, v),
             Phase::Empty => {}
         }
         if let Some(x) = self.view.inputs.get_mut(i) {
@@ -327,6 +353,7 @@ impl Backend for SpindleBackend {
                     .set_parameter(&path, value.clone())
                     .map_err(|e| e.to_string())?
             }
+            Phase::Me(m) => m.set_parameter(&path, value.clone())?,
             Phase::Empty => return Err("internal: no model".into()),
         }
         if !running {
@@ -383,6 +410,7 @@ impl Backend for SpindleBackend {
                     out
                 }
                 Phase::Running(r) => r.outputs(),
+                Phase::Me(m) => m.outputs()?,
                 Phase::Empty => return Err("internal: no model".into()),
             };
             self.outputs = Some(out);
@@ -397,9 +425,60 @@ impl Backend for SpindleBackend {
         let v = match &mut self.phase {
             Phase::Pending(s) => s.initial_values().get(i).copied(),
             Phase::Running(r) => r.state(i),
+            Phase::Me(m) => m.states().get(i).copied(),
             Phase::Empty => None,
         };
         v.ok_or_else(|| format!("no state {i}"))
+    }
+
+    fn derivatives(&mut self) -> Result<Vec<f64>, String> {
+        match &mut self.phase {
+            Phase::Pending(s) => {
+                let y = s.initial_values_at(self.t0);
+                let mut f = vec![0.0; y.len()];
+                s.rhs(self.t0, &y, &mut f);
+                f.truncate(s.state_count());
+                Ok(f)
+            }
+            Phase::Running(r) => r.derivatives(),
+            Phase::Me(m) => m.derivatives(),
+            Phase::Empty => Err("internal: no model".into()),
+        }
+    }
+
+    fn start_model_exchange(&mut self, t0: f64) -> Result<(), String> {
+        let system = match std::mem::replace(&mut self.phase, Phase::Empty) {
+            Phase::Pending(s) => s,
+            other => {
+                self.phase = other;
+                return Err("the model is already initialised".into());
+            }
+        };
+        self.t0 = t0;
+        self.phase = Phase::Me(Box::new(MeModel::new(system, t0)?));
+        self.invalidate();
+        Ok(())
+    }
+
+    fn set_time(&mut self, t: f64) -> Result<(), String> {
+        self.invalidate();
+        self.me()?.set_time(t);
+        Ok(())
+    }
+
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.invalidate();
+        self.me()?.set_states(x);
+        Ok(())
+    }
+
+    fn event_indicators(&mut self) -> Result<Vec<f64>, String> {
+        self.me()?.event_indicators()
+    }
+
+    fn event_update(&mut self) -> Result<EventUpdate, String> {
+        self.invalidate();
+        self.me()?.update()
     }
 
     fn start(&mut self, t0: f64, tolerance: Option<f64>, stop: Option<f64>) -> Result<(), String> {
@@ -435,6 +514,7 @@ impl Backend for SpindleBackend {
     fn time(&self) -> f64 {
         match &self.phase {
             Phase::Running(r) => r.t_comm,
+            Phase::Me(m) => m.time(),
             _ => self.t0,
         }
     }
@@ -475,6 +555,7 @@ impl Backend for SpindleBackend {
 
     fn stats(&self) -> String {
         match &self.phase {
+            Phase::Me(m) => m.stats(),
             Phase::Running(r) => format!(
                 "{:?}{}",
                 r.sim.stats(),
@@ -526,6 +607,7 @@ impl Oscillator {
             calculated: Default::default(),
             states: vec![],
             state_nominals: vec![],
+            event_indicators: 0,
             experiment: Experiment {
                 start: 0.0,
                 stop: 1.0,
@@ -618,6 +700,7 @@ impl Oscillator {
                 (vi("mass.w", "m/s", "velocity state"), self.x0[1]),
             ],
             state_nominals: vec![1.0, 1.0],
+            event_indicators: 0,
             experiment: Experiment {
                 start: 0.0,
                 stop: 1.0,
@@ -737,6 +820,26 @@ impl Backend for Oscillator {
             }
         }
         Ok(())
+    }
+    fn derivatives(&mut self) -> Result<Vec<f64>, String> {
+        Ok(self.rhs(self.x).to_vec())
+    }
+    fn start_model_exchange(&mut self, t0: f64) -> Result<(), String> {
+        self.start(t0, None, None)
+    }
+    fn set_time(&mut self, t: f64) -> Result<(), String> {
+        self.t = t;
+        Ok(())
+    }
+    fn set_continuous_states(&mut self, x: &[f64]) -> Result<(), String> {
+        self.x.copy_from_slice(x);
+        Ok(())
+    }
+    fn event_indicators(&mut self) -> Result<Vec<f64>, String> {
+        Ok(Vec::new())
+    }
+    fn event_update(&mut self) -> Result<EventUpdate, String> {
+        Ok(EventUpdate::default())
     }
     fn time(&self) -> f64 {
         self.t

@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 use spindle_fmi::description::{Causality, ScalarVariable, VariableType};
 use spindle_fmi::elf::{self, GLIBC_BASELINE};
 use spindle_fmi::import::{Fmu, Slave};
-use spindle_fmi::{archive, ModelDescription, FMI2_CS_FUNCTIONS};
+use spindle_fmi::{archive, ModelDescription, FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
 
 /// The findings: `failures` make the FMU unusable for some importer; `warnings` limit
 /// where it runs (an older Linux, a size budget).
@@ -51,7 +51,7 @@ pub fn check(fmu: &Path, scratch: &Path) -> Report {
         spindle_fmi::LIB_EXTENSION
     );
     match archive::read_entry(fmu, &binary) {
-        Ok(bytes) => binary_checks(&binary, &bytes, &mut r),
+        Ok(bytes) => binary_checks(&binary, &bytes, md.model_exchange.is_some(), &mut r),
         Err(e) => r.failures.push(format!("{binary}: {e}")),
     }
     if r.failures.is_empty() {
@@ -84,7 +84,7 @@ fn rules(md: &ModelDescription) -> Result<String, String> {
     }
 }
 
-fn binary_checks(name: &str, bytes: &[u8], r: &mut Report) {
+fn binary_checks(name: &str, bytes: &[u8], model_exchange: bool, r: &mut Report) {
     let info = match elf::inspect(bytes) {
         Ok(i) => i,
         Err(e) => {
@@ -92,14 +92,25 @@ fn binary_checks(name: &str, bytes: &[u8], r: &mut Report) {
             return;
         }
     };
+    let me_functions: &[&str] = if model_exchange {
+        &FMI2_ME_FUNCTIONS
+    } else {
+        &[]
+    };
     let missing: Vec<&str> = FMI2_CS_FUNCTIONS
         .iter()
+        .chain(me_functions)
         .copied()
         .filter(|f| !info.exported_functions.iter().any(|e| e == f))
         .collect();
     r.outcome(if missing.is_empty() {
         Ok(format!(
-            "{name} exports all 34 FMI 2.0 Co-Simulation functions"
+            "{name} exports all 34 FMI 2.0 Co-Simulation functions{}",
+            if model_exchange {
+                " and the 10 of Model Exchange"
+            } else {
+                ""
+            }
         ))
     } else {
         Err(format!("{name} does not export {}", missing.join(", ")))

@@ -1,4 +1,5 @@
-//! The 34 exported FMI 2.0 Co-Simulation functions. Each one checks its pointers, runs
+//! The exported FMI 2.0 functions: the 34 of Co-Simulation and the 10 that only Model
+//! Exchange has. Each one checks its pointers, runs
 //! inside `catch_unwind` (a panic becomes `fmi2Error` and puts the instance in the error
 //! state, never unwinds into the importer), and reports every refusal through the
 //! importer's logger. Nothing is ever written to stdout.
@@ -262,18 +263,31 @@ pub unsafe extern "C" fn fmi2Instantiate(
     if instanceName.is_null() {
         return fail("fmi2Instantiate: instanceName is NULL");
     }
-    if fmuType != fmi2CoSimulation {
-        return fail(
-            "fmi2Instantiate: this FMU implements FMI 2.0 Co-Simulation only, not Model Exchange",
-        );
-    }
+    let model_exchange = match fmuType {
+        t if t == fmi2ModelExchange => true,
+        t if t == fmi2CoSimulation => false,
+        other => {
+            return fail(&format!(
+                "fmi2Instantiate: fmuType {other} is neither fmi2ModelExchange (0) nor fmi2CoSimulation (1)"
+            ))
+        }
+    };
     let Some(guid) = (unsafe { str_arg(fmuGUID) }) else {
         return fail("fmi2Instantiate: fmuGUID is NULL");
     };
     let Some(location) = (unsafe { str_arg(fmuResourceLocation) }) else {
         return fail("fmi2Instantiate: fmuResourceLocation is NULL");
     };
-    let r = guarded(|| super::runtime::create(&name, callbacks, loggingOn != 0, &guid, &location));
+    let r = guarded(|| {
+        super::runtime::create(
+            &name,
+            callbacks,
+            loggingOn != 0,
+            &guid,
+            &location,
+            model_exchange,
+        )
+    });
     match r {
         Ok(Ok(inst)) => Box::into_raw(Box::new(inst)) as fmi2Component,
         Ok(Err(msg)) => fail(&format!("fmi2Instantiate: {msg}")),
@@ -846,6 +860,203 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     })
 }
 
+// ---------------------------------------------------------------------------------
+// Model Exchange.
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    with_instance(unsafe { live(c) }, "fmi2EnterEventMode", |inst, _| {
+        ok(inst.enter_event_mode())
+    })
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    eventInfo: *mut fmi2EventInfo,
+) -> fmi2Status {
+    with_instance(unsafe { live(c) }, "fmi2NewDiscreteStates", |inst, _| {
+        if eventInfo.is_null() {
+            return Err(inst.fail("fmi2NewDiscreteStates: fmi2EventInfo is NULL"));
+        }
+        let mut info = fmi2EventInfo::default();
+        inst.new_discrete_states(&mut info)?;
+        // SAFETY: a valid out-pointer, per the standard.
+        unsafe { *eventInfo = info };
+        Ok(fmi2Status::fmi2OK)
+    })
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    with_instance(
+        unsafe { live(c) },
+        "fmi2EnterContinuousTimeMode",
+        |inst, _| ok(inst.enter_continuous_time_mode()),
+    )
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    _noSetFMUStatePriorToCurrentPoint: fmi2Boolean,
+    enterEventMode: *mut fmi2Boolean,
+    terminateSimulation: *mut fmi2Boolean,
+) -> fmi2Status {
+    with_instance(
+        unsafe { live(c) },
+        "fmi2CompletedIntegratorStep",
+        |inst, _| {
+            if enterEventMode.is_null() || terminateSimulation.is_null() {
+                return Err(inst.fail(
+                    "fmi2CompletedIntegratorStep: enterEventMode or terminateSimulation is NULL",
+                ));
+            }
+            let (event, terminate) = inst.completed_integrator_step()?;
+            // SAFETY: valid out-pointers, checked non-null above.
+            unsafe {
+                *enterEventMode = fmi2Boolean::from(event);
+                *terminateSimulation = fmi2Boolean::from(terminate);
+            }
+            Ok(fmi2Status::fmi2OK)
+        },
+    )
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    with_instance(unsafe { live(c) }, "fmi2SetTime", |inst, _| {
+        ok(inst.set_time(time))
+    })
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    x: *const fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    with_instance(
+        unsafe { live(c) },
+        "fmi2SetContinuousStates",
+        |inst, frame| {
+            // SAFETY: `x` has `nx` elements per the standard.
+            let xs = unsafe { slice(frame, inst, "fmi2SetContinuousStates", "x", x, nx) }?;
+            ok(inst.set_continuous_states(xs))
+        },
+    )
+}
+
+/// The common frame of the four functions that fill an array of `n` reals.
+///
+/// # Safety
+/// `out` points to `n` writable reals when non-null.
+unsafe fn fill_reals(
+    c: fmi2Component,
+    call: &'static str,
+    out: *mut fmi2Real,
+    n: usize,
+    fill: fn(&mut Instance, &mut [f64]) -> Result<(), fmi2Status>,
+) -> fmi2Status {
+    with_instance(unsafe { live(c) }, call, |inst, frame| {
+        // SAFETY: per this function's contract.
+        let values = unsafe { slice_mut(frame, inst, call, "the output array", out, n) }?;
+        ok(fill(inst, values))
+    })
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    derivatives: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `derivatives` has `nx` elements per the standard.
+    unsafe {
+        fill_reals(
+            c,
+            "fmi2GetDerivatives",
+            derivatives,
+            nx,
+            Instance::get_derivatives,
+        )
+    }
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    eventIndicators: *mut fmi2Real,
+    ni: usize,
+) -> fmi2Status {
+    // SAFETY: `eventIndicators` has `ni` elements per the standard.
+    unsafe {
+        fill_reals(
+            c,
+            "fmi2GetEventIndicators",
+            eventIndicators,
+            ni,
+            Instance::get_event_indicators,
+        )
+    }
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    x: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `x` has `nx` elements per the standard.
+    unsafe {
+        fill_reals(
+            c,
+            "fmi2GetContinuousStates",
+            x,
+            nx,
+            Instance::get_continuous_states,
+        )
+    }
+}
+
+/// # Safety
+/// The FMI 2.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    x_nominal: *mut fmi2Real,
+    nx: usize,
+) -> fmi2Status {
+    // SAFETY: `x_nominal` has `nx` elements per the standard.
+    unsafe {
+        fill_reals(
+            c,
+            "fmi2GetNominalsOfContinuousStates",
+            x_nominal,
+            nx,
+            Instance::get_nominals,
+        )
+    }
+}
+
 // Each export has exactly the C signature that `spindle-fmi` defines for it (and that
 // its importer calls through): a mismatch is a compile error here, not a crash in an
 // importer.
@@ -883,3 +1094,13 @@ const _: Fmi2GetRealStatusFn = fmi2GetRealStatus;
 const _: Fmi2GetIntegerStatusFn = fmi2GetIntegerStatus;
 const _: Fmi2GetBooleanStatusFn = fmi2GetBooleanStatus;
 const _: Fmi2GetStringStatusFn = fmi2GetStringStatus;
+const _: Fmi2EnterEventModeFn = fmi2EnterEventMode;
+const _: Fmi2NewDiscreteStatesFn = fmi2NewDiscreteStates;
+const _: Fmi2EnterContinuousTimeModeFn = fmi2EnterContinuousTimeMode;
+const _: Fmi2CompletedIntegratorStepFn = fmi2CompletedIntegratorStep;
+const _: Fmi2SetTimeFn = fmi2SetTime;
+const _: Fmi2SetContinuousStatesFn = fmi2SetContinuousStates;
+const _: Fmi2GetRealVectorFn = fmi2GetDerivatives;
+const _: Fmi2GetRealVectorFn = fmi2GetEventIndicators;
+const _: Fmi2GetRealVectorFn = fmi2GetContinuousStates;
+const _: Fmi2GetRealVectorFn = fmi2GetNominalsOfContinuousStates;

@@ -1,5 +1,5 @@
-//! One FMU instance: the FMI 2.0 Co-Simulation state machine, value references, logging
-//! and FMU states, over a [`Backend`].
+//! One FMU instance: the FMI 2.0 Co-Simulation and Model Exchange state machines, value
+//! references, logging and FMU states, over a [`Backend`].
 
 use std::ffi::{CStr, CString};
 use std::os::raw::c_char;
@@ -14,7 +14,8 @@ use super::layout::{self, FmuVar, VarKind, VarType};
 pub const MAGIC: u64 = 0x5350_494e_444c_4531; // "SPINDLE1"
 
 /// The states of the Co-Simulation state machine (FMI 2.0, section 4.2.4) that a
-/// synchronous slave can be in.
+/// synchronous slave can be in, and the two of Model Exchange (section 3.2.3) that
+/// Co-Simulation has not: an instance only reaches those of its own interface.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Mode {
     Instantiated,
@@ -23,6 +24,8 @@ pub enum Mode {
     StepFailed,
     Terminated,
     Error,
+    EventMode,
+    ContinuousTimeMode,
 }
 
 impl Mode {
@@ -38,6 +41,8 @@ impl Mode {
             StepFailed,
             Terminated,
             Error,
+            EventMode,
+            ContinuousTimeMode,
         ]
         .get(usize::from(c))
         .copied()
@@ -50,6 +55,8 @@ impl Mode {
             Mode::StepFailed => "StepFailed",
             Mode::Terminated => "Terminated",
             Mode::Error => "Error",
+            Mode::EventMode => "EventMode",
+            Mode::ContinuousTimeMode => "ContinuousTimeMode",
         }
     }
 }
@@ -150,6 +157,8 @@ pub struct Instance {
     /// Enabled categories (by `Category as usize`).
     categories: [bool; 4],
     pub mode: Mode,
+    /// Instantiated for Model Exchange (else Co-Simulation).
+    model_exchange: bool,
     factory: Factory,
     backend: Box<dyn Backend>,
     vars: Vec<FmuVar>,
@@ -180,7 +189,13 @@ impl Instance {
         factory: Factory,
         backend: Box<dyn Backend>,
         iface: &layout::Interface,
+        model_exchange: bool,
     ) -> Result<Self, String> {
+        if model_exchange {
+            if let Some(why) = layout::model_exchange_refusal(backend.view(), iface) {
+                return Err(why);
+            }
+        }
         let vars = layout::variables(backend.view(), iface)?;
         let start_time = backend.view().experiment.start;
         Ok(Self {
@@ -190,6 +205,7 @@ impl Instance {
             logging_on,
             categories: [true; 4],
             mode: Mode::Instantiated,
+            model_exchange,
             factory,
             backend,
             vars,
@@ -250,6 +266,60 @@ impl Instance {
                 self.mode.name(),
                 names.join(", ")
             )))
+        }
+    }
+
+    /// Refuses a function of the other interface.
+    fn require_interface(&self, call: &str, model_exchange: bool) -> Res {
+        if self.model_exchange == model_exchange {
+            return Ok(());
+        }
+        let (function_of, instance_of) = if model_exchange {
+            ("Model Exchange", "Co-Simulation")
+        } else {
+            ("Co-Simulation", "Model Exchange")
+        };
+        Err(self.fail(&format!(
+            "{call} is a {function_of} function; this instance was instantiated for {instance_of}"
+        )))
+    }
+
+    /// The states in which values can be read.
+    fn get_modes(&self) -> &'static [Mode] {
+        if self.model_exchange {
+            &[
+                Mode::InitializationMode,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+                Mode::Terminated,
+                Mode::Error,
+            ]
+        } else {
+            &[
+                Mode::InitializationMode,
+                Mode::StepComplete,
+                Mode::StepFailed,
+                Mode::Terminated,
+                Mode::Error,
+            ]
+        }
+    }
+
+    /// The states in which inputs and parameters can be set.
+    fn set_modes(&self) -> &'static [Mode] {
+        if self.model_exchange {
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+            ]
+        } else {
+            &[
+                Mode::Instantiated,
+                Mode::InitializationMode,
+                Mode::StepComplete,
+            ]
         }
     }
 
@@ -316,6 +386,15 @@ impl Instance {
 
     pub fn exit_initialization_mode(&mut self) -> Res {
         self.require("fmi2ExitInitializationMode", &[Mode::InitializationMode])?;
+        if self.model_exchange {
+            if let Err(e) = self.backend.start_model_exchange(self.start_time) {
+                self.mode = Mode::Error;
+                return Err(self.fail(&format!("initialisation failed: {e}")));
+            }
+            self.time = self.start_time;
+            self.mode = Mode::EventMode;
+            return Ok(());
+        }
         if let Err(e) = self
             .backend
             .start(self.start_time, self.tolerance, self.stop_time)
@@ -330,7 +409,12 @@ impl Instance {
     }
 
     pub fn terminate(&mut self) -> Res {
-        self.require("fmi2Terminate", &[Mode::StepComplete, Mode::StepFailed])?;
+        let running: &[Mode] = if self.model_exchange {
+            &[Mode::EventMode, Mode::ContinuousTimeMode]
+        } else {
+            &[Mode::StepComplete, Mode::StepFailed]
+        };
+        self.require("fmi2Terminate", running)?;
         self.log(
             fmi2Status::fmi2OK,
             Category::Solver,
@@ -371,14 +455,6 @@ impl Instance {
         }
     }
 
-    const GET_MODES: [Mode; 5] = [
-        Mode::InitializationMode,
-        Mode::StepComplete,
-        Mode::StepFailed,
-        Mode::Terminated,
-        Mode::Error,
-    ];
-
     fn get_value(&mut self, call: &str, vr: fmi2ValueReference, ty: VarType) -> Res<f64> {
         let v = self.var(call, vr)?;
         let (kind, vty) = (v.kind.clone(), v.ty);
@@ -393,6 +469,10 @@ impl Instance {
             VarKind::Input(i) => Ok(self.backend.input(i)),
             VarKind::Output(i) => self.backend.output(i),
             VarKind::State(i) => self.backend.state(i),
+            VarKind::Derivative(i) => self
+                .backend
+                .derivatives()
+                .and_then(|d| d.get(i).copied().ok_or_else(|| format!("no state {i}"))),
             VarKind::Param { index, element } => self
                 .backend
                 .param(index, element)
@@ -464,7 +544,7 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[fmi2ValueReference], out: &mut [f64]) -> Res {
-        self.require("fmi2GetReal", &Self::GET_MODES)?;
+        self.require("fmi2GetReal", self.get_modes())?;
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             *o = self.get_value("fmi2GetReal", *vr, VarType::Real)?;
         }
@@ -472,7 +552,7 @@ impl Instance {
     }
 
     pub fn get_boolean(&mut self, vrs: &[fmi2ValueReference], out: &mut [fmi2Boolean]) -> Res {
-        self.require("fmi2GetBoolean", &Self::GET_MODES)?;
+        self.require("fmi2GetBoolean", self.get_modes())?;
         for (vr, o) in vrs.iter().zip(out.iter_mut()) {
             *o = fmi2Boolean::from(self.get_value("fmi2GetBoolean", *vr, VarType::Boolean)? != 0.0);
         }
@@ -481,14 +561,10 @@ impl Instance {
 
     /// This FMU has no Integer or String variables: any value reference is unknown.
     pub fn no_such_type(&mut self, call: &str, vrs: &[fmi2ValueReference], get: bool) -> Res {
-        let modes: &[Mode] = if get {
-            &Self::GET_MODES
+        let modes = if get {
+            self.get_modes()
         } else {
-            &[
-                Mode::Instantiated,
-                Mode::InitializationMode,
-                Mode::StepComplete,
-            ]
+            self.set_modes()
         };
         self.require(call, modes)?;
         match vrs.first() {
@@ -500,14 +576,7 @@ impl Instance {
     }
 
     pub fn set_real(&mut self, vrs: &[fmi2ValueReference], vals: &[f64]) -> Res {
-        self.require(
-            "fmi2SetReal",
-            &[
-                Mode::Instantiated,
-                Mode::InitializationMode,
-                Mode::StepComplete,
-            ],
-        )?;
+        self.require("fmi2SetReal", self.set_modes())?;
         for (vr, x) in vrs.iter().zip(vals) {
             self.set_value("fmi2SetReal", *vr, VarType::Real, *x)?;
         }
@@ -515,14 +584,7 @@ impl Instance {
     }
 
     pub fn set_boolean(&mut self, vrs: &[fmi2ValueReference], vals: &[fmi2Boolean]) -> Res {
-        self.require(
-            "fmi2SetBoolean",
-            &[
-                Mode::Instantiated,
-                Mode::InitializationMode,
-                Mode::StepComplete,
-            ],
-        )?;
+        self.require("fmi2SetBoolean", self.set_modes())?;
         for (vr, x) in vrs.iter().zip(vals) {
             self.set_value(
                 "fmi2SetBoolean",
@@ -535,6 +597,7 @@ impl Instance {
     }
 
     pub fn do_step(&mut self, t: f64, h: f64) -> Res<fmi2Status> {
+        self.require_interface("fmi2DoStep", false)?;
         self.require("fmi2DoStep", &[Mode::StepComplete])?;
         if !(h > 0.0 && h.is_finite()) {
             return Err(self.fail(&format!(
@@ -601,6 +664,7 @@ impl Instance {
     }
 
     pub fn get_state(&mut self) -> Res<SavedState> {
+        self.require_interface("fmi2GetFMUstate", false)?;
         self.require(
             "fmi2GetFMUstate",
             &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
@@ -620,6 +684,7 @@ impl Instance {
     }
 
     pub fn set_state(&mut self, s: &SavedState) -> Res {
+        self.require_interface("fmi2SetFMUstate", false)?;
         self.require(
             "fmi2SetFMUstate",
             &[
@@ -647,6 +712,7 @@ impl Instance {
     }
 
     pub fn get_real_status(&mut self, kind: fmi2StatusKind) -> Res<f64> {
+        self.require_interface("fmi2GetRealStatus", false)?;
         self.require(
             "fmi2GetRealStatus",
             &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
@@ -661,6 +727,7 @@ impl Instance {
     }
 
     pub fn get_boolean_status(&mut self, kind: fmi2StatusKind) -> Res<bool> {
+        self.require_interface("fmi2GetBooleanStatus", false)?;
         self.require(
             "fmi2GetBooleanStatus",
             &[Mode::StepComplete, Mode::StepFailed, Mode::Terminated],
@@ -672,6 +739,165 @@ impl Instance {
                 "fmi2GetBooleanStatus: status kind {kind} has no Boolean value (only fmi2Terminated = 3)"
             )))
         }
+    }
+
+    // -----------------------------------------------------------------------------
+    // Model Exchange (FMI 2.0, section 3.2).
+
+    /// Refuses an array whose length is not the model's count of that thing.
+    fn require_len(&self, call: &str, what: &str, n: usize, expected: usize) -> Res {
+        if n == expected {
+            Ok(())
+        } else {
+            Err(self.fail(&format!(
+                "{call}: {n} {what} were passed, this FMU has {expected}"
+            )))
+        }
+    }
+
+    fn state_count(&self) -> usize {
+        self.backend.view().states.len()
+    }
+
+    /// The states in which the model's continuous-time quantities can be read.
+    const EVALUATION_MODES: [Mode; 4] = [
+        Mode::EventMode,
+        Mode::ContinuousTimeMode,
+        Mode::Terminated,
+        Mode::Error,
+    ];
+
+    pub fn set_time(&mut self, t: f64) -> Res {
+        self.require_interface("fmi2SetTime", true)?;
+        self.require("fmi2SetTime", &[Mode::EventMode, Mode::ContinuousTimeMode])?;
+        if !t.is_finite() {
+            return Err(self.fail(&format!("fmi2SetTime: time {t} is not finite")));
+        }
+        // no check against the stop time: integrators evaluate past their output point
+        self.backend
+            .set_time(t)
+            .map_err(|e| self.fail(&format!("fmi2SetTime: {e}")))?;
+        self.time = t;
+        Ok(())
+    }
+
+    pub fn set_continuous_states(&mut self, x: &[f64]) -> Res {
+        let call = "fmi2SetContinuousStates";
+        self.require_interface(call, true)?;
+        self.require(call, &[Mode::ContinuousTimeMode])?;
+        self.require_len(call, "states", x.len(), self.state_count())?;
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            let name = self.backend.view().states[i].0.name.clone();
+            return Err(self.fail(&format!(
+                "{call}: state {name} (index {i}) set to {}; the states are left unchanged",
+                x[i]
+            )));
+        }
+        self.backend
+            .set_continuous_states(x)
+            .map_err(|e| self.fail(&format!("{call}: {e}")))
+    }
+
+    pub fn get_continuous_states(&mut self, out: &mut [f64]) -> Res {
+        let call = "fmi2GetContinuousStates";
+        self.require_interface(call, true)?;
+        self.require(call, &Self::EVALUATION_MODES)?;
+        self.require_len(call, "states", out.len(), self.state_count())?;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = self
+                .backend
+                .state(i)
+                .map_err(|e| self.fail(&format!("{call}: {e}")))?;
+        }
+        Ok(())
+    }
+
+    pub fn get_derivatives(&mut self, out: &mut [f64]) -> Res {
+        let call = "fmi2GetDerivatives";
+        self.require_interface(call, true)?;
+        self.require(call, &Self::EVALUATION_MODES)?;
+        self.require_len(call, "derivatives", out.len(), self.state_count())?;
+        let d = self
+            .backend
+            .derivatives()
+            .map_err(|e| self.fail(&format!("{call}: {e}")))?;
+        out.copy_from_slice(&d);
+        Ok(())
+    }
+
+    pub fn get_event_indicators(&mut self, out: &mut [f64]) -> Res {
+        let call = "fmi2GetEventIndicators";
+        self.require_interface(call, true)?;
+        self.require(call, &Self::EVALUATION_MODES)?;
+        let n = self.backend.view().event_indicators;
+        self.require_len(call, "event indicators", out.len(), n)?;
+        let g = self
+            .backend
+            .event_indicators()
+            .map_err(|e| self.fail(&format!("{call}: {e}")))?;
+        out.copy_from_slice(&g);
+        Ok(())
+    }
+
+    pub fn get_nominals(&mut self, out: &mut [f64]) -> Res {
+        let call = "fmi2GetNominalsOfContinuousStates";
+        self.require_interface(call, true)?;
+        self.require(
+            call,
+            &[
+                Mode::Instantiated,
+                Mode::EventMode,
+                Mode::ContinuousTimeMode,
+                Mode::Terminated,
+                Mode::Error,
+            ],
+        )?;
+        self.require_len(call, "nominals", out.len(), self.state_count())?;
+        out.copy_from_slice(&self.backend.view().state_nominals);
+        Ok(())
+    }
+
+    pub fn enter_event_mode(&mut self) -> Res {
+        self.require_interface("fmi2EnterEventMode", true)?;
+        self.require("fmi2EnterEventMode", &[Mode::ContinuousTimeMode])?;
+        self.mode = Mode::EventMode;
+        Ok(())
+    }
+
+    pub fn new_discrete_states(&mut self, info: &mut fmi2EventInfo) -> Res {
+        self.require_interface("fmi2NewDiscreteStates", true)?;
+        self.require("fmi2NewDiscreteStates", &[Mode::EventMode])?;
+        let upd = self
+            .backend
+            .event_update()
+            .map_err(|e| self.fail(&format!("fmi2NewDiscreteStates: {e}")))?;
+        for line in &upd.log {
+            self.log(fmi2Status::fmi2OK, Category::Events, line);
+        }
+        *info = fmi2EventInfo {
+            newDiscreteStatesNeeded: fmi2False,
+            terminateSimulation: fmi2False,
+            nominalsOfContinuousStatesChanged: fmi2False,
+            valuesOfContinuousStatesChanged: fmi2Boolean::from(upd.states_changed),
+            nextEventTimeDefined: fmi2Boolean::from(upd.next_time_event.is_some()),
+            nextEventTime: upd.next_time_event.unwrap_or(0.0),
+        };
+        Ok(())
+    }
+
+    pub fn enter_continuous_time_mode(&mut self) -> Res {
+        self.require_interface("fmi2EnterContinuousTimeMode", true)?;
+        self.require("fmi2EnterContinuousTimeMode", &[Mode::EventMode])?;
+        self.mode = Mode::ContinuousTimeMode;
+        Ok(())
+    }
+
+    /// Nothing is done at the end of an integrator step (events are classified at
+    /// `fmi2NewDiscreteStates`): never asks for event mode or termination.
+    pub fn completed_integrator_step(&mut self) -> Res<(bool, bool)> {
+        self.require_interface("fmi2CompletedIntegratorStep", true)?;
+        self.require("fmi2CompletedIntegratorStep", &[Mode::ContinuousTimeMode])?;
+        Ok((false, false))
     }
 
     /// Keeps a string alive until the next string-returning call.

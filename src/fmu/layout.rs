@@ -11,8 +11,8 @@ use std::collections::BTreeSet;
 use spindle_components::assembly::{ParamInfo, VariableInfo};
 use spindle_components::{Dimension, ParamValue};
 use spindle_fmi::description::{
-    Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ScalarVariable,
-    UnitDefinition, Variability, VariableType,
+    Causality, CoSimulation, DefaultExperiment, Initial, ModelDescription, ModelExchange,
+    ScalarVariable, UnitDefinition, Unknown, Variability, VariableType,
 };
 
 use crate::model::{Experiment, ModelParameter};
@@ -36,6 +36,8 @@ pub struct ModelView {
     /// The declared nominal magnitude of each state (same order), exported as the
     /// `nominal` attribute.
     pub state_nominals: Vec<f64>,
+    /// Number of zero crossings (Model Exchange event indicators).
+    pub event_indicators: usize,
     pub experiment: Experiment,
 }
 
@@ -126,6 +128,8 @@ pub enum VarKind {
     },
     /// Continuous state `i`.
     State(usize),
+    /// The time derivative of continuous state `i` (`der(name)`).
+    Derivative(usize),
 }
 
 /// Scalar type of a variable.
@@ -238,7 +242,7 @@ fn parameter_kind(
 }
 
 /// The FMU variables of a model, value references `0, 1, 2, …` in this order: inputs,
-/// outputs, model parameters, block parameters, states.
+/// outputs, model parameters, block parameters, states, the states' derivatives.
 pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, String> {
     let mut vars = Vec::new();
     let mut push = |name: String,
@@ -348,6 +352,18 @@ pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, Str
                 Variability::Continuous,
             );
         }
+        for (i, (v, _)) in view.states.iter().enumerate() {
+            push(
+                format!("der({})", v.name),
+                VarKind::Derivative(i),
+                VarType::Real,
+                &per_second(&v.unit),
+                &format!("time derivative of {}", v.name),
+                None,
+                Causality::Local,
+                Variability::Continuous,
+            );
+        }
     }
     for v in &mut vars {
         if let VarKind::State(i) = v.kind {
@@ -355,6 +371,26 @@ pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, Str
         }
     }
     Ok(vars)
+}
+
+/// The unit of a quantity's time derivative: `m` → `m/s`, `m/s` → `m/s2`, `1` → `1/s`.
+fn per_second(unit: &str) -> String {
+    let u = unit.trim();
+    if u.is_empty() || u == "1" {
+        return "1/s".into();
+    }
+    let candidate = match u.split_once('/') {
+        None => format!("{u}/s"),
+        Some((num, "s")) => format!("{num}/s2"),
+        Some((num, den)) => format!("{num}/({den}.s)"),
+    };
+    match Dimension::parse(&candidate) {
+        Ok(_) => candidate,
+        // a unit the parser does not read back: its SI form, which it does
+        Err(_) => Dimension::parse(u)
+            .map(|d| (d / Dimension::parse("s").expect("s is a unit")).si_string())
+            .unwrap_or_default(),
+    }
 }
 
 /// `UnitDefinitions` entry of a Modelica-style SI unit string; `None` for
@@ -423,12 +459,36 @@ pub fn co_simulation(model_identifier: &str) -> CoSimulation {
     cs
 }
 
-/// The whole `modelDescription.xml` of an FMU.
+/// Why an FMU of this model and interface cannot offer Model Exchange, or `None` when it
+/// can: an importer integrating the model needs its continuous states as variables.
+pub fn model_exchange_refusal(view: &ModelView, iface: &Interface) -> Option<String> {
+    (!iface.states && !view.states.is_empty()).then(|| {
+        format!(
+            "Model Exchange needs the {} continuous states as variables, and --interface leaves out `states`; the FMU offers Co-Simulation only",
+            view.states.len()
+        )
+    })
+}
+
+/// The Model Exchange capability flags this runtime implements. Events found by the
+/// importer are classified at `fmi2NewDiscreteStates` from the indicators' signs since
+/// the last event, so `fmi2CompletedIntegratorStep` is not needed; FMU states are
+/// Co-Simulation only.
+pub fn model_exchange(model_identifier: &str) -> ModelExchange {
+    let mut me = ModelExchange::new(model_identifier);
+    me.completed_integrator_step_not_needed = true;
+    me.can_not_use_memory_management_functions = true;
+    me
+}
+
+/// The whole `modelDescription.xml` of an FMU: Co-Simulation always, Model Exchange
+/// unless [`model_exchange_refusal`] says why not (then `offer_me` is false).
 pub fn model_description(
     view: &ModelView,
     vars: &[FmuVar],
     guid: &str,
     model_identifier: &str,
+    offer_me: bool,
 ) -> ModelDescription {
     let mut md = ModelDescription::new(&view.name, guid);
     if !view.description.is_empty() {
@@ -436,6 +496,10 @@ pub fn model_description(
     }
     md.generation_tool = Some(format!("Spindle {}", env!("CARGO_PKG_VERSION")));
     md.co_simulation = Some(co_simulation(model_identifier));
+    if offer_me {
+        md.model_exchange = Some(model_exchange(model_identifier));
+        md.number_of_event_indicators = view.event_indicators;
+    }
     let mut units = BTreeSet::new();
     for v in vars {
         if v.ty == VarType::Real {
@@ -477,7 +541,10 @@ pub fn model_description(
                 VarType::Real => VariableType::Real {
                     unit: unit_attr(&v.unit),
                     start: v.start,
-                    derivative: None,
+                    derivative: match v.kind {
+                        VarKind::Derivative(i) => state_index(vars, i),
+                        _ => None,
+                    },
                     nominal: v.nominal,
                 },
                 VarType::Boolean => VariableType::Boolean {
@@ -486,12 +553,25 @@ pub fn model_description(
             },
         })
         .collect();
+    md.derivatives = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| matches!(v.kind, VarKind::Derivative(_)))
+        .map(|(k, _)| Unknown::new(k + 1))
+        .collect();
     md.fill_model_structure();
     md
 }
 
+/// The 1-based index among `vars` of continuous state `i`.
+fn state_index(vars: &[FmuVar], i: usize) -> Option<usize> {
+    vars.iter()
+        .position(|v| v.kind == VarKind::State(i))
+        .map(|k| k + 1)
+}
+
 /// `documentation/index.html`: the variables with units and descriptions.
-pub fn documentation_html(view: &ModelView, vars: &[FmuVar], guid: &str) -> String {
+pub fn documentation_html(view: &ModelView, vars: &[FmuVar], guid: &str, offer_me: bool) -> String {
     fn esc(s: &str) -> String {
         s.replace('&', "&amp;")
             .replace('<', "&lt;")
@@ -508,7 +588,8 @@ pub fn documentation_html(view: &ModelView, vars: &[FmuVar], guid: &str) -> Stri
     }
     let e = &view.experiment;
     h.push_str(&format!(
-        "<p>FMI 2.0 Co-Simulation FMU exported by Spindle {}. GUID <code>{}</code>. Default experiment: {} s to {} s, communication step {} s, tolerance {}.</p>\n",
+        "<p>FMI 2.0 {} FMU exported by Spindle {}. GUID <code>{}</code>. Default experiment: {} s to {} s, communication step {} s, tolerance {}.</p>\n",
+        if offer_me { "Model Exchange and Co-Simulation" } else { "Co-Simulation" },
         env!("CARGO_PKG_VERSION"), esc(guid), e.start, e.stop, e.interval, e.tolerance
     ));
     h.push_str("<table><tr><th>name</th><th>value reference</th><th>causality</th><th>variability</th><th>type</th><th>unit</th><th>start</th><th>description</th></tr>\n");

@@ -253,6 +253,15 @@ impl Run {
         self.sim.unknowns().get(i).copied()
     }
 
+    /// The continuous states' derivatives at the communication point (materialising
+    /// first, as [`Run::state`] does).
+    pub fn derivatives(&mut self) -> Result<Vec<f64>, String> {
+        if self.spec.is_some() {
+            self.materialise()?;
+        }
+        Ok(self.sim.state_derivatives())
+    }
+
     pub fn save(&mut self) -> Result<Vec<u8>, String> {
         self.materialise()?;
         super::bytes::to_bytes(&Saved {

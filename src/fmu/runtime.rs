@@ -51,13 +51,14 @@ fn factory_for(resources: &Path, m: &Manifest) -> Result<(Factory, Interface), S
     Ok((f, iface))
 }
 
-/// Creates an instance from a resource location URI.
+/// Creates an instance (for Model Exchange or Co-Simulation) from a resource location URI.
 pub fn create(
     name: &str,
     callbacks: fmi2CallbackFunctions,
     logging_on: bool,
     guid: &str,
     location: &str,
+    model_exchange: bool,
 ) -> Result<Instance, String> {
     let resources = spindle_fmi::uri::resource_uri_to_path(location)?;
     let manifest_path = resources.join(MANIFEST);
@@ -84,5 +85,6 @@ pub fn create(
         factory,
         backend,
         &iface,
+        model_exchange,
     )
 }

@@ -1,10 +1,12 @@
 """Validate an FMU with fmpy and simulate it over its default experiment.
 
-usage: simulate.py FMU OUT_CSV [--interval=DT] [NAME=VALUE ...]
+usage: simulate.py FMU OUT_CSV [--interval=DT] [--model-exchange] [--rtol=R] [NAME=VALUE ...]
 
 Simulates from the DefaultExperiment's startTime to its stopTime with one fmi2DoStep per
 communication step DT (default: the DefaultExperiment stepSize; fmpy would otherwise
-widen it to keep at most 1000 steps), writes every output at every communication point
+widen it to keep at most 1000 steps) or, with --model-exchange, as a Model Exchange FMU
+on fmpy's CVode at relative tolerance R (default: the DefaultExperiment's), with output
+points every DT and no extra rows at events; writes every output at every communication point
 to OUT_CSV with full precision, and prints one JSON line:
 {"problems": [...], "rows": N, "columns": [...], "seconds": wall time of simulate_fmu}.
 """
@@ -20,10 +22,16 @@ def main():
     fmu, out = sys.argv[1], sys.argv[2]
     start_values = {}
     interval = None
+    options = {}
     for a in sys.argv[3:]:
+        if a == "--model-exchange":
+            options.update(fmi_type="ModelExchange", solver="CVode", record_events=False)
+            continue
         k, v = a.split("=", 1)
         if k == "--interval":
             interval = float(v)
+        elif k == "--rtol":
+            options["relative_tolerance"] = float(v)
         else:
             start_values[k] = float(v)
     problems = validate_fmu(fmu)
@@ -31,7 +39,7 @@ def main():
     if interval is None:
         interval = float(md.defaultExperiment.stepSize)
     t0 = time.perf_counter()
-    result = fmpy.simulate_fmu(fmu, start_values=start_values, output_interval=interval)
+    result = fmpy.simulate_fmu(fmu, start_values=start_values, output_interval=interval, **options)
     seconds = time.perf_counter() - t0
     names = list(result.dtype.names)
     with open(out, "w") as f:
