@@ -1,6 +1,7 @@
 //! Exported FMUs as Model Exchange FMUs: fmpy integrates them with CVode and matches
 //! `spindle simulate` (a damped oscillator, the test rig with limiter and dead-zone
 //! events, a step as a time event, an algebraic loop solved inside every evaluation),
+//! so does Spindle's own Model Exchange import of the rig,
 //! and the Model Exchange state machine, driven through `spindle_fmi::import`, refuses
 //! wrong call sequences with `fmi2Error` and answers right ones with the model's values.
 
@@ -13,9 +14,11 @@ use fmu_common::*;
 use spindle_fmi::import::{CallError, Fmu, Interface, Slave};
 use spindle_fmi::types::fmi2Status;
 
-/// Largest |fmpy − native| / (max − min of native) over the named columns, at fmpy's
-/// output points against the native row at the same time (the last one where an event
-/// gave two rows, i.e. the value after the event).
+/// Largest |imported − native| / (max − min of native) over the named columns, at the
+/// imported run's output points against the native row at the same time (the last one
+/// where an event gave two rows, i.e. the value after the event). Rows of the imported
+/// run at its own events (two rows at one time, before and after) are skipped; every
+/// other row must have a native row at its time.
 fn max_difference_relative_to_range(me_csv: &Path, native_csv: &Path, columns: &[&str]) -> f64 {
     let (mh, mrows) = read_csv(me_csv);
     let (nh, nrows) = read_csv(native_csv);
@@ -26,6 +29,10 @@ fn max_difference_relative_to_range(me_csv: &Path, native_csv: &Path, columns: &
     };
     let (mt, nt) = (col(&mh, "time"), col(&nh, "time"));
     let stop = nrows.last().unwrap()[nt];
+    let at_event = |k: usize| {
+        let t = mrows[k][mt];
+        (k > 0 && mrows[k - 1][mt] == t) || mrows.get(k + 1).is_some_and(|r| r[mt] == t)
+    };
     let mut worst: f64 = 0.0;
     for c in columns {
         let (mi, ni) = (col(&mh, c), col(&nh, c));
@@ -33,14 +40,14 @@ fn max_difference_relative_to_range(me_csv: &Path, native_csv: &Path, columns: &
             (lo.min(r[ni]), hi.max(r[ni]))
         });
         assert!(hi > lo, "{c} is constant: a useless comparison");
-        for r in &mrows {
-            let k = nrows.partition_point(|n| n[nt] <= r[mt] + 1e-9 * stop) - 1;
-            assert!(
-                (nrows[k][nt] - r[mt]).abs() <= 1e-9 * stop,
-                "native result has no row at t = {}",
-                r[mt]
-            );
-            worst = worst.max((r[mi] - nrows[k][ni]).abs() / (hi - lo));
+        for (k, r) in mrows.iter().enumerate() {
+            let n = nrows.partition_point(|n| n[nt] <= r[mt] + 1e-9 * stop);
+            let found = n > 0 && (nrows[n - 1][nt] - r[mt]).abs() <= 1e-9 * stop;
+            if !found {
+                assert!(at_event(k), "native result has no row at t = {}", r[mt]);
+                continue;
+            }
+            worst = worst.max((r[mi] - nrows[n - 1][ni]).abs() / (hi - lo));
         }
     }
     worst
@@ -151,11 +158,55 @@ fn step_time_event_and_algebraic_loop_as_model_exchange_match_native() {
     }
     // A gain in unity feedback with direct feedthrough: the tear variable is solved in
     // every evaluation, the importer sees one state.
-    let (_, d) = me_against_native("models/algebraic_loop.mo", "Loop", &["y"]);
+    let (rows, d) = me_against_native("models/algebraic_loop.mo", "Loop", &["y"]);
     assert!(
         d < 1e-6,
         "algebraic loop, fmpy ME vs native: {d:e} of the range"
     );
+    // y = K/(1 + K)·(1 − exp(−t/T)) with K = 4, T = 0.25 s.
+    for r in &rows {
+        let want = 0.8 * (1.0 - (-r[0] / 0.25).exp());
+        assert!(
+            (r[1] - want).abs() < 1e-6,
+            "y({}) = {}, analytic {want}",
+            r[0],
+            r[1]
+        );
+    }
+}
+
+#[test]
+fn spindle_imports_its_own_export_as_model_exchange_and_matches_native() {
+    // The round trip through Spindle's own importer: `simulate FILE.fmu --interface me`
+    // integrates the exported rig's states on the BDF, events located from the FMU's
+    // indicators.
+    let dir = scratch("me-roundtrip");
+    let fmu = export(&dir, "Rig", &[&model("tests/models/fmu_test_rig.mo")]);
+    let (me_csv, native) = (dir.join("me.csv"), dir.join("native.csv"));
+    let o = spindle_ok(&[
+        "simulate",
+        fmu.to_str().unwrap(),
+        "--interface",
+        "me",
+        "--rtol",
+        "1e-10",
+        "--out",
+        me_csv.to_str().unwrap(),
+    ]);
+    let said = String::from_utf8_lossy(&o.stderr);
+    assert!(said.contains("Model Exchange"), "{said}");
+    spindle_ok(&[
+        "simulate",
+        &model("tests/models/fmu_test_rig.mo"),
+        "--rtol",
+        "1e-10",
+        "--out",
+        native.to_str().unwrap(),
+    ]);
+    let d = max_difference_relative_to_range(&me_csv, &native, &["x", "v", "xf", "xd"]);
+    eprintln!("fmu_test_rig.mo: Spindle's ME import vs spindle simulate, {d:e} of the range");
+    assert!(d < 1e-6, "{d:e} of the range");
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// A Model Exchange instance of an exported model, with the start of the run done.
