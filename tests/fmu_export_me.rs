@@ -1,7 +1,8 @@
 //! Exported FMUs as Model Exchange FMUs: fmpy integrates them with CVode and matches
 //! `spindle simulate` (a damped oscillator, the test rig with limiter and dead-zone
-//! events, a step as a time event, an algebraic loop solved inside every evaluation),
-//! so does Spindle's own Model Exchange import of the rig,
+//! events, a step as a time event, an algebraic loop solved inside every evaluation,
+//! a brushless motor's hall commutation, whose events move states), so does Spindle's
+//! own Model Exchange import of the rig,
 //! and the Model Exchange state machine, driven through `spindle_fmi::import`, refuses
 //! wrong call sequences with `fmi2Error` and answers right ones with the model's values.
 
@@ -173,6 +174,65 @@ fn step_time_event_and_algebraic_loop_as_model_exchange_match_native() {
             r[1]
         );
     }
+}
+
+#[test]
+fn hall_commutation_events_that_move_states_as_model_exchange_match_native() {
+    let (_, d) = me_against_native(
+        "tests/models/bldc_commutation.mo",
+        "Bldc",
+        &["tau", "current"],
+    );
+    assert!(d < 1e-6, "fmpy ME vs native: {d:e} of the range");
+    // One edge by hand: the angle moved 1° past the held sector's upper edge; the event
+    // steps the sector on and places the angle on the edge, and says so.
+    let dir = scratch("me-hall");
+    let path = export(&dir, "Bldc", &[&model("tests/models/bldc_commutation.mo")]);
+    let fmu = Fmu::load(&path).unwrap();
+    let s = me_instance(&fmu);
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    s.new_discrete_states().unwrap();
+    s.enter_continuous_time_mode().unwrap();
+    let ders: Vec<&str> = fmu
+        .description
+        .variables
+        .iter()
+        .filter_map(|v| v.name.strip_prefix("der("))
+        .collect();
+    let at = |name: &str| {
+        ders.iter()
+            .position(|n| *n == format!("{name})"))
+            .unwrap_or_else(|| panic!("{ders:?}"))
+    };
+    let (angle, sector) = (at("motor.thetaE"), at("motor.sector"));
+    let mut x = vec![0.0; ders.len()];
+    s.get_continuous_states(&mut x).unwrap();
+    let deg = std::f64::consts::PI / 180.0;
+    let held = x[sector];
+    let edge = (30.0 + 60.0 * (held + 1.0)) * deg;
+    x[angle] = edge + deg;
+    s.set_time(1e-3).unwrap();
+    s.set_continuous_states(&x).unwrap();
+    s.enter_event_mode().unwrap();
+    let info = s.new_discrete_states().unwrap();
+    assert!(info.values_of_continuous_states_changed);
+    s.enter_continuous_time_mode().unwrap();
+    s.get_continuous_states(&mut x).unwrap();
+    let next = (held + 1.0) % 6.0;
+    assert_eq!(x[sector], next);
+    assert!(
+        (x[angle] - (30.0 + 60.0 * next) * deg).abs() < 1e-12,
+        "angle {} rad",
+        x[angle]
+    );
+    // Back on the surface and moving into the new sector: no second event.
+    let info = {
+        s.enter_event_mode().unwrap();
+        s.new_discrete_states().unwrap()
+    };
+    assert!(!info.values_of_continuous_states_changed);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]

@@ -189,13 +189,7 @@ impl Instance {
         factory: Factory,
         backend: Box<dyn Backend>,
         iface: &layout::Interface,
-        model_exchange: bool,
     ) -> Result<Self, String> {
-        if model_exchange {
-            if let Some(why) = layout::model_exchange_refusal(backend.view(), iface) {
-                return Err(why);
-            }
-        }
         let vars = layout::variables(backend.view(), iface)?;
         let start_time = backend.view().experiment.start;
         Ok(Self {
@@ -205,7 +199,7 @@ impl Instance {
             logging_on,
             categories: [true; 4],
             mode: Mode::Instantiated,
-            model_exchange,
+            model_exchange: false,
             factory,
             backend,
             vars,
@@ -218,6 +212,16 @@ impl Instance {
             terminated: false,
             strings: Vec::new(),
         })
+    }
+
+    /// The same instance for Model Exchange: refused with the reason where the FMU
+    /// does not offer it ([`layout::model_exchange_refusal`]).
+    pub fn for_model_exchange(mut self, iface: &layout::Interface) -> Result<Self, String> {
+        if let Some(why) = layout::model_exchange_refusal(self.backend.view(), iface) {
+            return Err(why);
+        }
+        self.model_exchange = true;
+        Ok(self)
     }
 
     /// Sends a message to the importer's logger. Errors are always reported; other

@@ -9,9 +9,10 @@
 //! Events: the importer locates sign changes of the event indicators (the blocks' zero
 //! crossings) and calls `fmi2NewDiscreteStates` there. Each indicator keeps the side it
 //! was last seen on at an event (as the native integrator's root finder does); an
-//! indicator that has left its side has fired, and its block's `on_event` runs. An
-//! indicator exactly on zero when the side is taken gets its side from the direction it
-//! moves in, so a restart on the surface does not fire at once. Time events come from
+//! indicator that has left its side has fired, and its block's `on_event` runs. After
+//! the event a fired indicator, and any exactly on zero, takes its side from the
+//! direction it moves in, so a restart on the surface (a hall edge snapped onto, a
+//! bounce) does not fire at once. Time events come from
 //! the blocks' next time event: evaluations up to it see its left limit, and at
 //! `fmi2NewDiscreteStates` on it the sampled subsystems step and the next one is
 //! announced.
@@ -38,6 +39,9 @@ pub struct MeModel {
     solved: bool,
     /// The side (−1, +1; 0 not yet known) each indicator was last seen on at an event.
     side: Vec<i8>,
+    /// When the sides were last taken: an indicator still exactly on zero then has not
+    /// left its side (a second event iteration at the same instant fires nothing).
+    sides_taken_at: f64,
     next_time_event: Option<f64>,
     evaluations: u64,
 }
@@ -72,6 +76,7 @@ impl MeModel {
             y,
             solved: false,
             side,
+            sides_taken_at: t0,
             next_time_event,
             evaluations: 0,
         };
@@ -168,20 +173,19 @@ impl MeModel {
         Ok(out)
     }
 
-    /// The indicators' sides from their values now: those in `fired` are on the side
-    /// they crossed to (0: not known, after a handler reset the states); the others
-    /// where they are. Unknown sides and indicators exactly on zero take the direction
-    /// they move in (a short step along the derivatives), as the native root finder does.
-    fn take_sides(&mut self, fired: &[(usize, i8)]) -> Result<(), String> {
+    /// The indicators' sides from their values now, as the native root finder takes
+    /// them at a restart: the indicators in `fired`, and any exactly on zero, take the
+    /// direction they move in (a short step along the derivatives), since a handler may
+    /// have put them back on the surface (a hall edge snapped onto, a bounce); the
+    /// others the side they are on.
+    fn take_sides(&mut self, fired: &[usize]) -> Result<(), String> {
         if self.side.is_empty() {
             return Ok(());
         }
         let g = self.event_indicators()?;
+        self.sides_taken_at = self.t;
         for (i, gi) in g.iter().enumerate() {
-            self.side[i] = match fired.iter().find(|(k, _)| *k == i) {
-                Some((_, to)) => *to,
-                None => sign(*gi),
-            };
+            self.side[i] = if fired.contains(&i) { 0 } else { sign(*gi) };
         }
         if self.side.contains(&0) {
             let dt = 1e-8 * self.t.abs().max(1.0);
@@ -205,31 +209,26 @@ impl MeModel {
         Ok(())
     }
 
-    /// `fmi2NewDiscreteStates`: the time event due now, then the zero crossings whose
-    /// indicators left their side, handled by their blocks.
+    /// `fmi2NewDiscreteStates`: the zero crossings whose indicators left their side,
+    /// handled by their blocks (seen with the left limit of a time event due now, as the
+    /// native integrator sees them on landing there), then that time event. The sides
+    /// are taken afresh after both, so an indicator that jumps at the time event does
+    /// not fire, as in `spindle simulate`.
     pub fn update(&mut self) -> Result<EventUpdate, String> {
         let mut upd = EventUpdate::default();
-        let tol = 1e-12 * self.t.abs().max(1.0);
-        if let Some(te) = self.next_time_event.filter(|te| self.t >= te - tol) {
-            self.solve()?;
-            self.system.set_time_event(None);
-            self.system
-                .sample_blocks(self.t, &self.y, false)
-                .map_err(|e| format!("at t = {} s: {e}", self.t))?;
-            self.next_time_event = self.system.next_time_event(te.max(self.t));
-            self.system.set_time_event(self.next_time_event);
-            self.solved = false;
-            upd.log.push(format!("time event at t = {} s", self.t));
-        }
         let g = self.event_indicators()?;
-        let mut fired: Vec<(usize, i8)> = g
+        let same_instant = self.t == self.sides_taken_at;
+        let fired: Vec<(usize, i8)> = g
             .iter()
             .enumerate()
-            .filter(|(i, gi)| self.side[*i] != 0 && sign(**gi) != self.side[*i])
+            .filter(|(i, gi)| {
+                let (side, now) = (self.side[*i], sign(**gi));
+                side != 0 && now != side && !(now == 0 && same_instant)
+            })
             .map(|(i, _)| (i, -self.side[i]))
             .collect();
+        let indices: Vec<usize> = fired.iter().map(|(i, _)| *i).collect();
         if !fired.is_empty() {
-            let indices: Vec<usize> = fired.iter().map(|(i, _)| *i).collect();
             let effect = self.system.apply_events(self.t, &mut self.y, &indices);
             if effect.states_changed {
                 upd.states_changed = true;
@@ -244,15 +243,20 @@ impl MeModel {
                 upd.log
                     .push(format!("zero crossing {owner} ({way}) at t = {} s", self.t));
             }
-            if effect.reset {
-                // a bounce leaves the indicator near zero, moving back: take its side
-                // from where it goes, not from where it crossed to
-                for (_, to) in fired.iter_mut() {
-                    *to = 0;
-                }
-            }
         }
-        self.take_sides(&fired)?;
+        let tol = 1e-12 * self.t.abs().max(1.0);
+        if let Some(te) = self.next_time_event.filter(|te| self.t >= te - tol) {
+            self.solve()?;
+            self.system.set_time_event(None);
+            self.system
+                .sample_blocks(self.t, &self.y, false)
+                .map_err(|e| format!("at t = {} s: {e}", self.t))?;
+            self.next_time_event = self.system.next_time_event(te.max(self.t));
+            self.system.set_time_event(self.next_time_event);
+            self.solved = false;
+            upd.log.push(format!("time event at t = {} s", self.t));
+        }
+        self.take_sides(&indices)?;
         upd.next_time_event = self.next_time_event;
         Ok(upd)
     }

@@ -77,7 +77,7 @@ pub fn create(
     }
     let (factory, iface) = factory_for(&resources, &manifest)?;
     let backend = factory()?;
-    Instance::new(
+    let instance = Instance::new(
         name,
         callbacks,
         logging_on,
@@ -85,6 +85,10 @@ pub fn create(
         factory,
         backend,
         &iface,
-        model_exchange,
-    )
+    )?;
+    if model_exchange {
+        instance.for_model_exchange(&iface)
+    } else {
+        Ok(instance)
+    }
 }
