@@ -447,6 +447,48 @@ fn algebraic_loop_with_dynamics_and_time_varying_reference() {
 }
 
 #[test]
+fn tear_variables_are_solved_for_any_states_time_and_first_guess() {
+    // The loop of the test above at a state and time of our choosing (what a Model
+    // Exchange importer asks for): e = (r − x)/(1 + k), y = k·e + x with r = sin t.
+    let k = 3.0;
+    let mut asm = Assembly::new();
+    asm.add_from_library(
+        "r",
+        "Blocks.Sources.Sine",
+        BTreeMap::from([(
+            "f".to_string(),
+            ParamValue::Real(1.0 / (2.0 * std::f64::consts::PI)),
+        )]),
+    )
+    .unwrap();
+    lib(&mut asm, "fb", "Blocks.Math.Feedback", &[]);
+    lib(&mut asm, "gain", "Blocks.Math.Gain", &[("k", k)]);
+    lib(&mut asm, "int", "Blocks.Continuous.Integrator", &[]);
+    lib(&mut asm, "add", "Blocks.Math.Add", &[]);
+    connect(&mut asm, "r.y", "fb.u1");
+    connect(&mut asm, "fb.y", "gain.u");
+    connect(&mut asm, "fb.y", "int.u");
+    connect(&mut asm, "gain.y", "add.u1");
+    connect(&mut asm, "int.y", "add.u2");
+    connect(&mut asm, "add.y", "fb.u2");
+    let mut sys = asm.build().unwrap();
+    assert_eq!((sys.state_count(), sys.tear_count()), (1, 1));
+    let add_y = sys.variable_index("add.y").unwrap();
+    for (t, x, guess) in [(1.0f64, 0.7, 100.0), (2.5, -0.3, -1e3), (0.0, 0.0, 0.0)] {
+        let mut y = vec![x, guess];
+        sys.solve_tears(t, &mut y).unwrap();
+        assert_eq!(y[0], x, "the state is left as given");
+        let mut vars = vec![0.0; sys.variables().len()];
+        sys.eval_variables(t, &y, &mut vars);
+        let e = (t.sin() - x) / (1.0 + k);
+        assert!(
+            (vars[add_y] - (k * e + x)).abs() < 1e-12,
+            "t = {t}, x = {x}: {vars:?}"
+        );
+    }
+}
+
+#[test]
 fn sparsity_follows_the_structure() {
     // two independent lags, and a third driven by the first through a gain
     let mut asm = Assembly::new();
