@@ -49,7 +49,8 @@ pub struct ExportArgs {
     #[arg(short = 'p', long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
     /// Variable groups the FMU exposes, comma-separated, from inputs, outputs,
-    /// parameters, states (default: all four).
+    /// parameters, states (default: all four). Model Exchange needs the states: a
+    /// model with states exported without them is a Co-Simulation FMU only.
     #[arg(long, value_name = "GROUPS", value_delimiter = ',')]
     pub interface: Vec<String>,
     /// Export one library block with default parameters (its ports become the FMU's
