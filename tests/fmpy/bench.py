@@ -11,7 +11,9 @@ default communication step and for one 10x smaller, reports the best of REPEATS
   fmpy     `fmpy.simulate_fmu(FMU, output_interval=DT)` (unpack, load, instantiate,
            step, record) in this Python process;
   exact    the same with SPINDLE_FMU_EXACT_STEPS=1 (an exact integrator stop at every
-           communication point, what a master that interacts at every step gets).
+           communication point, what a master that interacts at every step gets);
+  ME       `fmpy.simulate_fmu(FMU, fmi_type="ModelExchange", output_interval=DT)`:
+           fmpy's CVode integrating the FMU's states at the model's tolerance.
 """
 import os
 import subprocess
@@ -41,10 +43,11 @@ def main():
     export_s = time.perf_counter() - t0
     md = fmpy.read_model_description(fmu)
     dt0 = float(md.defaultExperiment.stepSize)
+    tol = float(md.defaultExperiment.tolerance)
     stop = float(md.defaultExperiment.stopTime)
     print(f"model {model}: stop {stop} s, default step {dt0} s; export took {export_s:.3f} s")
     outputs = ",".join(v.name for v in md.modelVariables if v.causality == "output")
-    print(f"{'step':>10} {'points':>8} {'all vars':>9} {'native s':>9} {'fmpy s':>9} {'ratio':>6} {'exact s':>9} {'ratio':>6}")
+    print(f"{'step':>10} {'points':>8} {'all vars':>9} {'native s':>9} {'fmpy s':>9} {'ratio':>6} {'exact s':>9} {'ratio':>6} {'ME s':>9} {'ratio':>6}")
     for dt in (dt0, dt0 / 10):
         out = os.path.join(tmp, "native.csv")
         native_all = best(lambda: subprocess.run(
@@ -57,8 +60,10 @@ def main():
         os.environ["SPINDLE_FMU_EXACT_STEPS"] = "1"
         exact = best(lambda: fmpy.simulate_fmu(fmu, output_interval=dt), 1)
         del os.environ["SPINDLE_FMU_EXACT_STEPS"]
+        me = best(lambda: fmpy.simulate_fmu(fmu, fmi_type="ModelExchange", output_interval=dt,
+                                            relative_tolerance=tol), 1)
         n = round(stop / dt)
-        print(f"{dt:>10.3g} {n:>8} {native_all:>9.3f} {native:>9.3f} {fm:>9.3f} {fm / native:>6.2f} {exact:>9.3f} {exact / native:>6.2f}")
+        print(f"{dt:>10.3g} {n:>8} {native_all:>9.3f} {native:>9.3f} {fm:>9.3f} {fm / native:>6.2f} {exact:>9.3f} {exact / native:>6.2f} {me:>9.3f} {me / native:>6.2f}")
 
 
 if __name__ == "__main__":
