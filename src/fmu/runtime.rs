@@ -51,13 +51,14 @@ fn factory_for(resources: &Path, m: &Manifest) -> Result<(Factory, Interface), S
     Ok((f, iface))
 }
 
-/// Creates an instance from a resource location URI.
+/// Creates an instance (for Model Exchange or Co-Simulation) from a resource location URI.
 pub fn create(
     name: &str,
     callbacks: fmi2CallbackFunctions,
     logging_on: bool,
     guid: &str,
     location: &str,
+    model_exchange: bool,
 ) -> Result<Instance, String> {
     let resources = spindle_fmi::uri::resource_uri_to_path(location)?;
     let manifest_path = resources.join(MANIFEST);
@@ -76,7 +77,7 @@ pub fn create(
     }
     let (factory, iface) = factory_for(&resources, &manifest)?;
     let backend = factory()?;
-    Instance::new(
+    let instance = Instance::new(
         name,
         callbacks,
         logging_on,
@@ -84,5 +85,10 @@ pub fn create(
         factory,
         backend,
         &iface,
-    )
+    )?;
+    if model_exchange {
+        instance.for_model_exchange(&iface)
+    } else {
+        Ok(instance)
+    }
 }
