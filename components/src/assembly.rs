@@ -1344,6 +1344,10 @@ struct Plan {
     /// Whether a block input or a tear variable reads each signal slot (only those need
     /// their sensitivities in the Jacobian).
     slot_read: Vec<bool>,
+    /// The unknowns every state row of block `j` depends on (the pattern of those rows):
+    /// `row_cols[row_off[j]..row_off[j + 1]]`, sorted.
+    row_off: Vec<usize>,
+    row_cols: Vec<usize>,
 }
 
 struct Scratch {
@@ -1357,7 +1361,17 @@ struct Scratch {
     fd: FdScratch,
     /// One per block instance.
     coll: Vec<Collector>,
+    /// Where unknown `c` sits in the dependence list being accumulated ([`NOT_LISTED`]
+    /// elsewhere): one lookup per chain-rule product instead of a search.
+    pos: Vec<usize>,
+    /// One block's state rows of `∂f/∂y`, dense over that block's row pattern.
+    rows: Vec<f64>,
+    /// Work space of [`group_by_row`].
+    regroup: Vec<Entry>,
 }
+
+/// [`Scratch::pos`] of an unknown that is not in the list.
+const NOT_LISTED: usize = usize::MAX;
 
 /// A system whose blocks do not all give an analytic Jacobian, and whose densest row of
 /// `∂f/∂y` has more entries than this, gets a Jacobian assembled from finite differences
@@ -1460,13 +1474,20 @@ fn block_differences(
     }
 }
 
+/// A Jacobian entry (row, column, value) in a block's local indices.
+type Entry = (usize, usize, f64);
+
 /// Collects one block's Jacobian entries.
 #[derive(Default)]
 struct Collector {
-    dy_du: Vec<(usize, usize, f64)>,
-    dy_dx: Vec<(usize, usize, f64)>,
-    dx_du: Vec<(usize, usize, f64)>,
-    dx_dx: Vec<(usize, usize, f64)>,
+    dy_du: Vec<Entry>,
+    dy_dx: Vec<Entry>,
+    dx_du: Vec<Entry>,
+    dx_dx: Vec<Entry>,
+    /// After [`Collector::group_outputs`]: output `o`'s entries are
+    /// `dy_du[dy_du_at[o]..dy_du_at[o + 1]]`, likewise for `dy_dx`.
+    dy_du_at: Vec<usize>,
+    dy_dx_at: Vec<usize>,
 }
 
 impl Collector {
@@ -1476,6 +1497,53 @@ impl Collector {
         self.dx_du.clear();
         self.dx_dx.clear();
     }
+
+    /// Groups the output entries by output (of `ny`), so that each output's
+    /// sensitivities are accumulated in one go.
+    fn group_outputs(&mut self, ny: usize, work: &mut Vec<Entry>) {
+        group_by_row(&mut self.dy_du, ny, &mut self.dy_du_at, work);
+        group_by_row(&mut self.dy_dx, ny, &mut self.dy_dx_at, work);
+    }
+
+    fn dy_du_of(&self, o: usize) -> &[Entry] {
+        &self.dy_du[self.dy_du_at[o]..self.dy_du_at[o + 1]]
+    }
+
+    fn dy_dx_of(&self, o: usize) -> &[Entry] {
+        &self.dy_dx[self.dy_dx_at[o]..self.dy_dx_at[o + 1]]
+    }
+}
+
+/// Reorders `entries` by row (a counting sort: stable, so each row keeps its entries in
+/// the order the block gave them and the sums come out bit for bit as in that order),
+/// dropping rows `≥ rows`; row `r`'s entries end up at `at[r]..at[r + 1]`. Allocates
+/// nothing once `work` and `at` have grown to the block's size.
+fn group_by_row(entries: &mut Vec<Entry>, rows: usize, at: &mut Vec<usize>, work: &mut Vec<Entry>) {
+    at.clear();
+    at.resize(rows + 1, 0);
+    for &(r, _, _) in entries.iter() {
+        if r < rows {
+            at[r + 1] += 1;
+        }
+    }
+    for r in 0..rows {
+        at[r + 1] += at[r];
+    }
+    work.clear();
+    work.resize(at[rows], (0, 0, 0.0));
+    // at[r] serves as row r's cursor, which leaves it at the start of row r + 1
+    for &e in entries.iter() {
+        if e.0 < rows {
+            work[at[e.0]] = e;
+            at[e.0] += 1;
+        }
+    }
+    for r in (1..=rows).rev() {
+        at[r] = at[r - 1];
+    }
+    at[0] = 0;
+    entries.clear();
+    entries.extend_from_slice(work);
 }
 
 impl BlockJacobian for Collector {
@@ -1859,9 +1927,12 @@ impl ElementGraph {
 
     /// The evaluation schedule once the inputs `torn` read tear variables: blocks are
     /// evaluated as soon as all their (remaining) outputs can be finalised; when none
-    /// can, the first block with some finalisable outputs is evaluated for those, and
-    /// again later for the rest. Returns the stages and the output elements they
-    /// finalise (block-local indices, `Stage::outs` ranges into it).
+    /// can, the first block with finalisable outputs that some other output waits for
+    /// is evaluated for those, and again later for the rest. Outputs nobody waits for
+    /// never cause an extra evaluation: a frame whose per-point moments become final one
+    /// rotor at a time would otherwise be evaluated once per rotor, N² work per
+    /// residual. Returns the stages and the output elements they finalise (block-local
+    /// indices, `Stage::outs` ranges into it).
     fn schedule(&self, blocks: &[BlockPlan], torn: &[usize]) -> (Vec<Stage>, Vec<usize>) {
         let n = self.len();
         let nb = blocks.len();
@@ -1889,7 +1960,10 @@ impl ElementGraph {
         while done < nb {
             let j = match full.pop_front() {
                 Some(j) => j,
-                None => match (0..nb).find(|&j| remaining[j] > 0 && !ready[j].is_empty()) {
+                None => match (0..nb)
+                    .find(|&j| remaining[j] > 0 && self.unblocks(j, &ready[j], torn))
+                    .or_else(|| (0..nb).find(|&j| remaining[j] > 0 && !ready[j].is_empty()))
+                {
                     Some(j) => j,
                     // unreachable once the back edges are torn; keep every block evaluated
                     None => match (0..nb).find(|&j| remaining[j] > 0) {
@@ -1943,6 +2017,17 @@ impl ElementGraph {
             s.whole = count[s.block] == 1;
         }
         (stages, outs)
+    }
+
+    /// Whether one of block `j`'s finalisable outputs `ready` (block-local) drives an
+    /// output through an input that is not torn, that is, whether evaluating it now lets
+    /// the schedule progress.
+    fn unblocks(&self, j: usize, ready: &[usize], torn: &[usize]) -> bool {
+        ready.iter().any(|&o| {
+            self.edges(self.node0[j] + o)
+                .iter()
+                .any(|&(_, k)| torn.binary_search(&k).is_err())
+        })
     }
 }
 
@@ -2177,6 +2262,8 @@ impl Plan {
             slot_read: Vec::new(),
             dep_off: Vec::new(),
             dep_cols: Vec::new(),
+            row_off: Vec::new(),
+            row_cols: Vec::new(),
         };
         plan.structure(&ft_pairs);
         plan.all_analytic = plan.probe_analytic(asm);
@@ -2216,17 +2303,20 @@ impl Plan {
             }
         }
         let mut entries = Vec::new();
+        self.row_off = vec![0];
+        self.row_cols = Vec::new();
         for bp in &self.blocks {
-            if bp.nx == 0 {
-                continue;
+            if bp.nx > 0 {
+                let mut row: BTreeSet<usize> = (bp.x_off..bp.x_off + bp.nx).collect();
+                for k in bp.u_off..bp.u_off + bp.nu {
+                    row.extend(dep[self.u_from[k]].iter().copied());
+                }
+                for r in bp.x_off..bp.x_off + bp.nx {
+                    entries.extend(row.iter().map(|&c| (r, c)));
+                }
+                self.row_cols.extend(row);
             }
-            let mut row: BTreeSet<usize> = (bp.x_off..bp.x_off + bp.nx).collect();
-            for k in bp.u_off..bp.u_off + bp.nu {
-                row.extend(dep[self.u_from[k]].iter().copied());
-            }
-            for r in bp.x_off..bp.x_off + bp.nx {
-                entries.extend(row.iter().map(|&c| (r, c)));
-            }
+            self.row_off.push(self.row_cols.len());
         }
         for (t, &s) in self.tear_src.iter().enumerate() {
             let r = n_states + t;
@@ -2282,6 +2372,17 @@ impl Plan {
             coll: (0..self.blocks.len())
                 .map(|_| Collector::default())
                 .collect(),
+            pos: vec![NOT_LISTED; self.sparsity.n],
+            rows: vec![
+                0.0;
+                self.blocks
+                    .iter()
+                    .enumerate()
+                    .map(|(j, bp)| bp.nx * (self.row_off[j + 1] - self.row_off[j]))
+                    .max()
+                    .unwrap_or(0)
+            ],
+            regroup: Vec::new(),
         }
     }
 
@@ -2335,12 +2436,96 @@ impl Plan {
         }
     }
 
-    /// Adds `v` to ∂slot/∂(unknown `col`); entries outside the declared structure (a
-    /// block reporting a dependence it did not declare as feedthrough) are dropped.
-    fn add_dep(&self, dval: &mut [f64], slot: usize, col: usize, v: f64) {
-        let (a, b) = (self.dep_off[slot], self.dep_off[slot + 1]);
-        if let Ok(k) = self.dep_cols[a..b].binary_search(&col) {
-            dval[a + k] += v;
+    /// ∂(output `o` of block `bp`)/∂y into its slot's `dval`, by the chain rule from
+    /// the block's entries and the sensitivities of the slots its inputs read. Entries
+    /// outside the declared structure (a block reporting a dependence it did not declare
+    /// as feedthrough) are dropped.
+    fn output_sensitivity(
+        &self,
+        bp: &BlockPlan,
+        coll: &Collector,
+        o: usize,
+        dval: &mut [f64],
+        pos: &mut [usize],
+    ) {
+        let slot = bp.y_slot + o;
+        let deps = self.dep_off[slot]..self.dep_off[slot + 1];
+        if deps.is_empty() {
+            return;
+        }
+        dval[deps.clone()].fill(0.0);
+        for (q, &c) in deps.clone().zip(&self.dep_cols[deps.clone()]) {
+            pos[c] = q;
+        }
+        for &(_, st, v) in coll.dy_dx_of(o) {
+            if st < bp.nx {
+                let q = pos[bp.x_off + st];
+                if q != NOT_LISTED {
+                    dval[q] += v;
+                }
+            }
+        }
+        for &(_, i, v) in coll.dy_du_of(o) {
+            if i >= bp.nu || v == 0.0 {
+                continue;
+            }
+            let src = self.u_from[bp.u_off + i];
+            for p in self.dep_off[src]..self.dep_off[src + 1] {
+                let q = pos[self.dep_cols[p]];
+                if q != NOT_LISTED {
+                    dval[q] += v * dval[p];
+                }
+            }
+        }
+        for &c in &self.dep_cols[deps] {
+            pos[c] = NOT_LISTED;
+        }
+    }
+
+    /// Block `j`'s rows of `∂f/∂y`, summed in a dense buffer over the block's row
+    /// pattern and handed to `jac` once per entry: a frame's rows collect a product for
+    /// every (input, unknown) pair, thousands per entry of the sink.
+    fn state_rows(
+        &self,
+        j: usize,
+        coll: &Collector,
+        dval: &[f64],
+        pos: &mut [usize],
+        rows: &mut [f64],
+        jac: &mut dyn JacobianSink,
+    ) {
+        let bp = &self.blocks[j];
+        let cols = &self.row_cols[self.row_off[j]..self.row_off[j + 1]];
+        let w = cols.len();
+        for (q, &c) in cols.iter().enumerate() {
+            pos[c] = q;
+        }
+        let buf = &mut rows[..bp.nx * w];
+        for &(d, st, v) in &coll.dx_dx {
+            if d < bp.nx && st < bp.nx {
+                buf[d * w + pos[bp.x_off + st]] += v;
+            }
+        }
+        for &(d, i, v) in &coll.dx_du {
+            if d >= bp.nx || i >= bp.nu || v == 0.0 {
+                continue;
+            }
+            let src = self.u_from[bp.u_off + i];
+            let deps = self.dep_off[src]..self.dep_off[src + 1];
+            for (&c, &dv) in self.dep_cols[deps.clone()].iter().zip(&dval[deps]) {
+                buf[d * w + pos[c]] += v * dv;
+            }
+        }
+        for (d, row) in buf.chunks_exact_mut(w.max(1)).enumerate() {
+            for (v, &c) in row.iter_mut().zip(cols) {
+                if *v != 0.0 {
+                    jac.add(bp.x_off + d, c, *v);
+                    *v = 0.0;
+                }
+            }
+        }
+        for &c in cols {
+            pos[c] = NOT_LISTED;
         }
     }
 
@@ -2360,13 +2545,20 @@ impl Plan {
         }
         self.eval(inst, inputs, t, y, s);
         let Scratch {
-            u, dval, coll, fd, ..
+            u,
+            dval,
+            coll,
+            fd,
+            pos,
+            rows,
+            regroup,
+            ..
         } = s;
         for k in 0..self.n_tears() {
             dval[self.dep_off[self.tear_slot0 + k]] = 1.0;
         }
         // pass 1, in evaluation order: sensitivities of every output slot
-        for (k, stage) in self.stages.iter().enumerate() {
+        for stage in &self.stages {
             let j = stage.block;
             let bp = &self.blocks[j];
             let coll = &mut coll[j];
@@ -2386,52 +2578,20 @@ impl Plan {
                     coll.clear();
                     block_differences(inst[j].block.as_ref(), t, x, ub, fd, coll);
                 }
-            }
-            for &o in &self.stage_outs[stage.outs.clone()] {
-                let slot = bp.y_slot + o;
-                dval[self.dep_off[slot]..self.dep_off[slot + 1]].fill(0.0);
+                coll.group_outputs(bp.ny, regroup);
             }
             // outputs nothing reads (recorded only) need no sensitivities
-            let here = |o: usize| {
-                o < bp.ny
-                    && self.slot_read[bp.y_slot + o]
-                    && self.out_stage[bp.y_slot + o - self.n_in] == k
-            };
-            for &(o, st, v) in &coll.dy_dx {
-                if here(o) && st < bp.nx {
-                    self.add_dep(dval, bp.y_slot + o, bp.x_off + st, v);
-                }
-            }
-            for &(o, i, v) in &coll.dy_du {
-                if !here(o) || i >= bp.nu || v == 0.0 {
-                    continue;
-                }
-                let src = self.u_from[bp.u_off + i];
-                for p in self.dep_off[src]..self.dep_off[src + 1] {
-                    let dv = v * dval[p];
-                    self.add_dep(dval, bp.y_slot + o, self.dep_cols[p], dv);
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                let slot = bp.y_slot + o;
+                if self.slot_read[slot] {
+                    self.output_sensitivity(bp, coll, o, dval, pos);
                 }
             }
         }
         // pass 2: state rows (their inputs may come from blocks later in the order)
-        for (bp, coll) in self.blocks.iter().zip(coll.iter()) {
-            if bp.nx == 0 {
-                continue;
-            }
-            for &(d, st, v) in &coll.dx_dx {
-                if d < bp.nx && st < bp.nx {
-                    jac.add(bp.x_off + d, bp.x_off + st, v);
-                }
-            }
-            for &(d, i, v) in &coll.dx_du {
-                if d >= bp.nx || i >= bp.nu || v == 0.0 {
-                    continue;
-                }
-                let src = self.u_from[bp.u_off + i];
-                let deps = self.dep_off[src]..self.dep_off[src + 1];
-                for (&col, &dv) in self.dep_cols[deps.clone()].iter().zip(&dval[deps]) {
-                    jac.add(bp.x_off + d, col, v * dv);
-                }
+        for (j, (bp, coll)) in self.blocks.iter().zip(coll.iter()).enumerate() {
+            if bp.nx > 0 {
+                self.state_rows(j, coll, dval, pos, rows, jac);
             }
         }
         let ns = self.n_states;
