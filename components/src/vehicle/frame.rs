@@ -35,7 +35,7 @@
 //! Gravity is off by default, as in the thesis: the frame then moves about its static
 //! equilibrium, the springs' preload balancing its weight.
 
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{Matrix3, Vector3};
 
 use crate::block::{Block, BlockClass, BlockJacobian, BlockType, Feedthrough, Interface, PortSpec};
 use crate::body::{quaternion_states, vec3, vector_states, with_loads, with_motion};
@@ -195,23 +195,66 @@ impl Frame {
     }
 
     /// Solves `I·α = M + M_c` with `α_i = 0` and `M_c` along the fixed rotation axes:
-    /// the free rows give `I_ff·α_f = M_f`.
+    /// the free rows give `I_ff·α_f = M_f`, solved as the 3 × 3 system whose fixed rows
+    /// and columns are those of the identity (with a zero moment there), so that no
+    /// matrix of variable size is built per evaluation.
     fn constrained_angular_acceleration(
         &self,
         inertia: &Matrix3<f64>,
         moment: &Vector3<f64>,
     ) -> Vector3<f64> {
-        let free: Vec<usize> = (0..3).filter(|&i| !self.fixed_rotation[i]).collect();
-        let a = DMatrix::from_fn(free.len(), free.len(), |r, c| inertia[(free[r], free[c])]);
-        let b = DVector::from_fn(free.len(), |r, _| moment[free[r]]);
-        let mut alpha = Vector3::zeros();
+        let fixed = self.fixed_rotation;
+        let a = Matrix3::from_fn(|r, c| match (fixed[r] || fixed[c], r == c) {
+            (false, _) => inertia[(r, c)],
+            (true, true) => 1.0,
+            (true, false) => 0.0,
+        });
+        let b = Vector3::from_fn(|r, _| if fixed[r] { 0.0 } else { moment[r] });
         // I_ff is a principal submatrix of a positive definite tensor: always solvable.
-        if let Some(sol) = a.cholesky().map(|c| c.solve(&b)) {
-            for (r, &i) in free.iter().enumerate() {
-                alpha[i] = sol[r];
-            }
+        a.cholesky().map_or_else(Vector3::zeros, |c| c.solve(&b))
+    }
+
+    /// Position, velocity and force moment about the mass centre of attachment point
+    /// `k`, from the attitude `rot`, the mass-centre motion and the point forces `u`.
+    fn point_motion(
+        &self,
+        k: usize,
+        rot: &Matrix3<f64>,
+        [r, v, w]: [&Vector3<f64>; 3],
+        u: &[f64],
+    ) -> [Vector3<f64>; 3] {
+        let lever = rot * self.points[k];
+        let f = Vector3::from_column_slice(&u[3 * k..3 * k + 3]);
+        [r + lever, v + w.cross(&lever), lever.cross(&f)]
+    }
+
+    /// The outputs of the body as a whole (`r` to `kineticEnergy`, contiguous after the
+    /// point motions).
+    fn body_outputs(&self, x: &[f64], u: &[f64]) -> [f64; BODY_OUTPUTS] {
+        let rot = rotation(&x[X_Q..X_Q + 4]);
+        let v = Vector3::from_column_slice(&x[X_V..X_V + 3]);
+        let w = Vector3::from_column_slice(&x[X_W..X_W + 3]);
+        let [acc, _, force_c, moment_c] = self.accelerations(x, u);
+        let rows: [f64; 9] = std::array::from_fn(|i| rot[(i / 3, i % 3)]);
+        let energy =
+            0.5 * (self.m * v.norm_squared() + w.dot(&(rot * self.inertia * rot.transpose() * w)));
+        let mut y = [0.0; BODY_OUTPUTS];
+        let mut o = 0;
+        for part in [
+            &x[X_R..X_R + 3],
+            v.as_slice(),
+            acc.as_slice(),
+            &rows,
+            w.as_slice(),
+            &cardan_angles(&rot),
+            force_c.as_slice(),
+            moment_c.as_slice(),
+            &[energy],
+        ] {
+            y[o..o + part.len()].copy_from_slice(part);
+            o += part.len();
         }
-        alpha
+        y
     }
 }
 
@@ -269,25 +312,36 @@ impl Frame {
         }
     }
 
-    /// The partial derivatives with respect to the states, by forward differences of
-    /// the frame's own functions (13 evaluations, each linear in the number of points).
+    /// The partial derivatives with respect to the states. The body outputs and the
+    /// derivatives by forward differences of the frame's own functions (13 evaluations,
+    /// each linear in the number of points); the point motions exactly in the
+    /// mass-centre position, velocity and angular velocity, and through the difference
+    /// quotient of the rotation matrix in the attitude quaternion. Nothing is allocated.
     fn state_jacobian(&self, t: f64, x: &[f64], u: &[f64], jac: &mut dyn BlockJacobian) {
-        let ny: usize = self.interface.outputs.iter().map(|p| p.size).sum();
-        let (mut y0, mut y1) = (vec![0.0; ny], vec![0.0; ny]);
-        let (mut d0, mut d1) = ([0.0; N_STATES], [0.0; N_STATES]);
-        self.outputs_eval(t, x, u, &mut y0);
+        let n = self.point_count();
+        let body0 = 6 * n;
+        let rot = rotation(&x[X_Q..X_Q + 4]);
+        let w = Vector3::from_column_slice(&x[X_W..X_W + 3]);
+        let y0 = self.body_outputs(x, u);
+        let mut d0 = [0.0; N_STATES];
         self.derivatives(t, x, u, &mut d0);
-        let mut xp = x.to_vec();
+        let mut xp = [0.0; N_STATES];
+        xp.copy_from_slice(&x[..N_STATES]);
         for (s, spec) in self.interface.states.iter().enumerate() {
             let h = f64::EPSILON.sqrt() * x[s].abs().max(spec.nominal);
             let h = (x[s] + h) - x[s];
             xp[s] = x[s] + h;
-            self.outputs_eval(t, &xp, u, &mut y1);
+            let y1 = self.body_outputs(&xp, u);
+            let mut d1 = [0.0; N_STATES];
             self.derivatives(t, &xp, u, &mut d1);
+            if (X_Q..X_Q + 4).contains(&s) {
+                let drot = (rotation(&xp[X_Q..X_Q + 4]) - rot) / h;
+                self.point_attitude_rows(s, &drot, &w, u, jac);
+            }
             xp[s] = x[s];
             for (o, (a, b)) in y1.iter().zip(&y0).enumerate() {
                 if a != b {
-                    jac.dy_dx(o, s, (a - b) / h);
+                    jac.dy_dx(body0 + o, s, (a - b) / h);
                 }
             }
             for (d, (a, b)) in d1.iter().zip(&d0).enumerate() {
@@ -296,8 +350,55 @@ impl Frame {
                 }
             }
         }
+        for k in 0..n {
+            let lever = rot * self.points[k];
+            for c in 0..3 {
+                jac.dy_dx(3 * k + c, X_R + c, 1.0);
+                jac.dy_dx(3 * (n + k) + c, X_V + c, 1.0);
+                // ∂(w × lever)/∂w_c = e_c × lever
+                let column = Vector3::ith(c, 1.0).cross(&lever);
+                for (r, &v) in column.iter().enumerate() {
+                    if v != 0.0 {
+                        jac.dy_dx(3 * (n + k) + r, X_W + c, v);
+                    }
+                }
+            }
+        }
+    }
+
+    /// The point motions' derivatives in quaternion component `s`, from `drot`, the
+    /// derivative of the rotation matrix in it: the lever arms change by `drot·p`.
+    fn point_attitude_rows(
+        &self,
+        s: usize,
+        drot: &Matrix3<f64>,
+        w: &Vector3<f64>,
+        u: &[f64],
+        jac: &mut dyn BlockJacobian,
+    ) {
+        let n = self.point_count();
+        let moment0 = Layout::of(n).energy + 1;
+        for (k, p) in self.points.iter().enumerate() {
+            let dlever = drot * p;
+            let f = Vector3::from_column_slice(&u[3 * k..3 * k + 3]);
+            for (o, d) in [
+                (3 * k, dlever),
+                (3 * (n + k), w.cross(&dlever)),
+                (moment0 + 3 * k, dlever.cross(&f)),
+            ] {
+                for (c, &v) in d.iter().enumerate() {
+                    if v != 0.0 {
+                        jac.dy_dx(o + c, s, v);
+                    }
+                }
+            }
+        }
     }
 }
+
+/// Outputs of the body as a whole: `r`, `v`, `acceleration`, `R`, `w`, `cardanAngles`,
+/// `constraintForce`, `constraintMoment`, `kineticEnergy`.
+const BODY_OUTPUTS: usize = 31;
 
 /// Output offsets for `n` points.
 struct Layout {
@@ -392,39 +493,19 @@ impl Block for Frame {
     fn outputs_eval(&self, _t: f64, x: &[f64], u: &[f64], y: &mut [f64]) {
         let n = self.point_count();
         let rot = rotation(&x[X_Q..X_Q + 4]);
-        let r = Vector3::from_column_slice(&x[X_R..X_R + 3]);
-        let v = Vector3::from_column_slice(&x[X_V..X_V + 3]);
-        let w = Vector3::from_column_slice(&x[X_W..X_W + 3]);
-        for (k, p) in self.points.iter().enumerate() {
-            let lever = rot * p;
-            y[3 * k..3 * k + 3].copy_from_slice((r + lever).as_slice());
-            y[3 * (n + k)..3 * (n + k) + 3].copy_from_slice((v + w.cross(&lever)).as_slice());
+        let [r, v, w] = [X_R, X_V, X_W].map(|i| Vector3::from_column_slice(&x[i..i + 3]));
+        let moment0 = Layout::of(n).energy + 1;
+        for k in 0..n {
+            let [position, velocity, moment] = self.point_motion(k, &rot, [&r, &v, &w], u);
+            for (o, part) in [
+                (3 * k, position),
+                (3 * (n + k), velocity),
+                (moment0 + 3 * k, moment),
+            ] {
+                y[o..o + 3].copy_from_slice(part.as_slice());
+            }
         }
-        let [acc, _, force_c, moment_c] = self.accelerations(x, u);
-        let rows: Vec<f64> = (0..9).map(|i| rot[(i / 3, i % 3)]).collect();
-        let energy =
-            0.5 * (self.m * v.norm_squared() + w.dot(&(rot * self.inertia * rot.transpose() * w)));
-        let mut o = 6 * n;
-        for part in [
-            r.as_slice(),
-            v.as_slice(),
-            acc.as_slice(),
-            &rows,
-            w.as_slice(),
-            &cardan_angles(&rot),
-            force_c.as_slice(),
-            moment_c.as_slice(),
-        ] {
-            y[o..o + part.len()].copy_from_slice(part);
-            o += part.len();
-        }
-        let l = Layout::of(n);
-        y[l.energy] = energy;
-        for (k, p) in self.points.iter().enumerate() {
-            let f = Vector3::from_column_slice(&u[3 * k..3 * k + 3]);
-            let m = (rot * p).cross(&f);
-            y[l.energy + 1 + 3 * k..l.energy + 4 + 3 * k].copy_from_slice(m.as_slice());
-        }
+        y[6 * n..6 * n + BODY_OUTPUTS].copy_from_slice(&self.body_outputs(x, u));
     }
 
     /// Inputs exactly (they enter linearly), states by differences: a frame carrying N

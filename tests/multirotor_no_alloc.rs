@@ -1,0 +1,90 @@
+//! Rotors on one frame (`models/multirotor_ntb5.mo`): the frame's outputs, derivatives
+//! and Jacobian, evaluated for every residual and Jacobian of the system, allocate
+//! nothing (the assembly's own evaluation is checked in `components/tests/no_alloc.rs`).
+
+use std::alloc::{GlobalAlloc, Layout, System as SystemAlloc};
+use std::cell::Cell;
+use std::path::PathBuf;
+
+use spindle::model::{load_file, Override};
+use spindle_components::BlockJacobian;
+
+/// Counts heap allocations per thread.
+struct CountingAlloc;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAlloc {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { SystemAlloc.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { SystemAlloc.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { SystemAlloc.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAlloc = CountingAlloc;
+
+fn allocations() -> usize {
+    ALLOCATIONS.with(|c| c.get())
+}
+
+/// Counts the entries the block gives.
+#[derive(Default)]
+struct Count(usize);
+
+impl BlockJacobian for Count {
+    fn dy_du(&mut self, _: usize, _: usize, _: f64) {
+        self.0 += 1;
+    }
+    fn dy_dx(&mut self, _: usize, _: usize, _: f64) {
+        self.0 += 1;
+    }
+    fn dx_du(&mut self, _: usize, _: usize, _: f64) {
+        self.0 += 1;
+    }
+    fn dx_dx(&mut self, _: usize, _: usize, _: f64) {
+        self.0 += 1;
+    }
+}
+
+#[test]
+fn the_frame_of_five_rotors_evaluates_without_allocating() {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/multirotor_ntb5.mo");
+    let ov = [("n", "5"), ("eRotor", "1e-6")].map(|(name, expr)| Override {
+        name: name.to_string(),
+        expr: expr.to_string(),
+    });
+    let sys = load_file(&path, &ov)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .system;
+    let frame = sys.block("frame").expect("the model has a frame");
+    let x: Vec<f64> = frame.states().iter().map(|s| s.start).collect();
+    let nu: usize = frame.inputs().iter().map(|p| p.size).sum();
+    let ny: usize = frame.outputs().iter().map(|p| p.size).sum();
+    // a force at every attachment point and a moment, so that every term is exercised
+    let u: Vec<f64> = (0..nu).map(|i| 10.0 * ((i % 7) as f64 - 3.0)).collect();
+    let (mut y, mut dx) = (vec![0.0; ny], vec![0.0; x.len()]);
+    let mut count = Count::default();
+    let a0 = allocations();
+    let _ = vec![0u8; 8];
+    assert!(allocations() > a0, "the allocation counter counts");
+    let before = allocations();
+    for k in 0..20 {
+        let t = 1e-4 * k as f64;
+        frame.outputs_eval(t, &x, &u, &mut y);
+        frame.derivatives(t, &x, &u, &mut dx);
+        assert!(frame.jacobian(t, &x, &u, &mut count), "analytic Jacobian");
+    }
+    assert_eq!(allocations() - before, 0, "allocations during evaluation");
+    assert!(count.0 > 20 * nu, "every input enters: {} entries", count.0);
+    assert!(y.iter().chain(&dx).all(|v| v.is_finite()));
+}
