@@ -419,7 +419,6 @@ fn declares_model_exchange(fmu: &Path) -> bool {
 }
 
 #[test]
-#[ignore = "needs `spindle export` to write Model Exchange FMUs"]
 fn exported_mass_spring_damper_imported_as_model_exchange_matches_the_native_run() {
     let dir = setup("me-round-trip");
     let fmu = export(

@@ -1314,6 +1314,8 @@ struct Plan {
     out_stage: Vec<usize>,
     /// Blocks in the order of their last evaluation.
     order: Vec<usize>,
+    /// The [`Block::gauss_seidel`] blocks in signal-flow order.
+    gauss_seidel: Vec<usize>,
     sig_len: usize,
     u_from: Vec<usize>,
     /// (slot, value) of defaulted inputs.
@@ -1345,6 +1347,10 @@ struct Plan {
     /// Whether a block input or a tear variable reads each signal slot (only those need
     /// their sensitivities in the Jacobian).
     slot_read: Vec<bool>,
+    /// The unknowns every state row of block `j` depends on (the pattern of those rows):
+    /// `row_cols[row_off[j]..row_off[j + 1]]`, sorted.
+    row_off: Vec<usize>,
+    row_cols: Vec<usize>,
 }
 
 struct Scratch {
@@ -1358,7 +1364,17 @@ struct Scratch {
     fd: FdScratch,
     /// One per block instance.
     coll: Vec<Collector>,
+    /// Where unknown `c` sits in the dependence list being accumulated ([`NOT_LISTED`]
+    /// elsewhere): one lookup per chain-rule product instead of a search.
+    pos: Vec<usize>,
+    /// One block's state rows of `∂f/∂y`, dense over that block's row pattern.
+    rows: Vec<f64>,
+    /// Work space of [`group_by_row`].
+    regroup: Vec<Entry>,
 }
+
+/// [`Scratch::pos`] of an unknown that is not in the list.
+const NOT_LISTED: usize = usize::MAX;
 
 /// A system whose blocks do not all give an analytic Jacobian, and whose densest row of
 /// `∂f/∂y` has more entries than this, gets a Jacobian assembled from finite differences
@@ -1461,13 +1477,20 @@ fn block_differences(
     }
 }
 
+/// A Jacobian entry (row, column, value) in a block's local indices.
+type Entry = (usize, usize, f64);
+
 /// Collects one block's Jacobian entries.
 #[derive(Default)]
 struct Collector {
-    dy_du: Vec<(usize, usize, f64)>,
-    dy_dx: Vec<(usize, usize, f64)>,
-    dx_du: Vec<(usize, usize, f64)>,
-    dx_dx: Vec<(usize, usize, f64)>,
+    dy_du: Vec<Entry>,
+    dy_dx: Vec<Entry>,
+    dx_du: Vec<Entry>,
+    dx_dx: Vec<Entry>,
+    /// After [`Collector::group_outputs`]: output `o`'s entries are
+    /// `dy_du[dy_du_at[o]..dy_du_at[o + 1]]`, likewise for `dy_dx`.
+    dy_du_at: Vec<usize>,
+    dy_dx_at: Vec<usize>,
 }
 
 impl Collector {
@@ -1477,6 +1500,53 @@ impl Collector {
         self.dx_du.clear();
         self.dx_dx.clear();
     }
+
+    /// Groups the output entries by output (of `ny`), so that each output's
+    /// sensitivities are accumulated in one go.
+    fn group_outputs(&mut self, ny: usize, work: &mut Vec<Entry>) {
+        group_by_row(&mut self.dy_du, ny, &mut self.dy_du_at, work);
+        group_by_row(&mut self.dy_dx, ny, &mut self.dy_dx_at, work);
+    }
+
+    fn dy_du_of(&self, o: usize) -> &[Entry] {
+        &self.dy_du[self.dy_du_at[o]..self.dy_du_at[o + 1]]
+    }
+
+    fn dy_dx_of(&self, o: usize) -> &[Entry] {
+        &self.dy_dx[self.dy_dx_at[o]..self.dy_dx_at[o + 1]]
+    }
+}
+
+/// Reorders `entries` by row (a counting sort: stable, so each row keeps its entries in
+/// the order the block gave them and the sums come out bit for bit as in that order),
+/// dropping rows `≥ rows`; row `r`'s entries end up at `at[r]..at[r + 1]`. Allocates
+/// nothing once `work` and `at` have grown to the block's size.
+fn group_by_row(entries: &mut Vec<Entry>, rows: usize, at: &mut Vec<usize>, work: &mut Vec<Entry>) {
+    at.clear();
+    at.resize(rows + 1, 0);
+    for &(r, _, _) in entries.iter() {
+        if r < rows {
+            at[r + 1] += 1;
+        }
+    }
+    for r in 0..rows {
+        at[r + 1] += at[r];
+    }
+    work.clear();
+    work.resize(at[rows], (0, 0, 0.0));
+    // at[r] serves as row r's cursor, which leaves it at the start of row r + 1
+    for &e in entries.iter() {
+        if e.0 < rows {
+            work[at[e.0]] = e;
+            at[e.0] += 1;
+        }
+    }
+    for r in (1..=rows).rev() {
+        at[r] = at[r - 1];
+    }
+    at[0] = 0;
+    entries.clear();
+    entries.extend_from_slice(work);
 }
 
 impl BlockJacobian for Collector {
@@ -1860,9 +1930,12 @@ impl ElementGraph {
 
     /// The evaluation schedule once the inputs `torn` read tear variables: blocks are
     /// evaluated as soon as all their (remaining) outputs can be finalised; when none
-    /// can, the first block with some finalisable outputs is evaluated for those, and
-    /// again later for the rest. Returns the stages and the output elements they
-    /// finalise (block-local indices, `Stage::outs` ranges into it).
+    /// can, the first block with finalisable outputs that some other output waits for
+    /// is evaluated for those, and again later for the rest. Outputs nobody waits for
+    /// never cause an extra evaluation: a frame whose per-point moments become final one
+    /// rotor at a time would otherwise be evaluated once per rotor, N² work per
+    /// residual. Returns the stages and the output elements they finalise (block-local
+    /// indices, `Stage::outs` ranges into it).
     fn schedule(&self, blocks: &[BlockPlan], torn: &[usize]) -> (Vec<Stage>, Vec<usize>) {
         let n = self.len();
         let nb = blocks.len();
@@ -1890,7 +1963,10 @@ impl ElementGraph {
         while done < nb {
             let j = match full.pop_front() {
                 Some(j) => j,
-                None => match (0..nb).find(|&j| remaining[j] > 0 && !ready[j].is_empty()) {
+                None => match (0..nb)
+                    .find(|&j| remaining[j] > 0 && self.unblocks(j, &ready[j], torn))
+                    .or_else(|| (0..nb).find(|&j| remaining[j] > 0 && !ready[j].is_empty()))
+                {
                     Some(j) => j,
                     // unreachable once the back edges are torn; keep every block evaluated
                     None => match (0..nb).find(|&j| remaining[j] > 0) {
@@ -1944,6 +2020,17 @@ impl ElementGraph {
             s.whole = count[s.block] == 1;
         }
         (stages, outs)
+    }
+
+    /// Whether one of block `j`'s finalisable outputs `ready` (block-local) drives an
+    /// output through an input that is not torn, that is, whether evaluating it now lets
+    /// the schedule progress.
+    fn unblocks(&self, j: usize, ready: &[usize], torn: &[usize]) -> bool {
+        ready.iter().any(|&o| {
+            self.edges(self.node0[j] + o)
+                .iter()
+                .any(|&(_, k)| torn.binary_search(&k).is_err())
+        })
     }
 }
 
@@ -2154,6 +2241,7 @@ impl Plan {
             stage_outs,
             out_stage,
             order,
+            gauss_seidel: Vec::new(),
             sig_len,
             u_from,
             consts,
@@ -2178,8 +2266,11 @@ impl Plan {
             slot_read: Vec::new(),
             dep_off: Vec::new(),
             dep_cols: Vec::new(),
+            row_off: Vec::new(),
+            row_cols: Vec::new(),
         };
         plan.structure(&ft_pairs);
+        plan.gauss_seidel = plan.gauss_seidel_order(asm, &ft_pairs);
         plan.all_analytic = plan.probe_analytic(asm);
         plan.block_fd = !plan.all_analytic && plan.densest_row() > BLOCK_FD_MIN_ROW;
         plan.slot_read = vec![false; plan.sig_len];
@@ -2189,6 +2280,60 @@ impl Plan {
             }
         }
         Ok(plan)
+    }
+
+    /// The Gauss–Seidel blocks in signal-flow order: a block comes after every one
+    /// whose outputs reach its inputs through direct feedthrough (a path through a
+    /// block with states does not count: its output at a point does not change when
+    /// the block before it advances). In a loop of such blocks, and between unrelated
+    /// ones, the netlist's order decides.
+    fn gauss_seidel_order(&self, asm: &Assembly, ft_pairs: &[Vec<(usize, usize)>]) -> Vec<usize> {
+        let is_gs: Vec<bool> = asm
+            .instances
+            .iter()
+            .map(|i| i.block.gauss_seidel())
+            .collect();
+        if !is_gs.contains(&true) {
+            return Vec::new();
+        }
+        // reach[slot]: the Gauss–Seidel blocks whose outputs this slot depends on directly
+        let mut reach: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); self.sig_len];
+        for (k, stage) in self.stages.iter().enumerate() {
+            let j = stage.block;
+            let bp = &self.blocks[j];
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                if is_gs[j] {
+                    reach[bp.y_slot + o].insert(j);
+                }
+            }
+            if is_gs[j] {
+                continue;
+            }
+            for &(o, i) in &ft_pairs[j] {
+                if self.out_stage[bp.y_slot + o - self.n_in] != k {
+                    continue;
+                }
+                let add: Vec<usize> = reach[self.u_from[bp.u_off + i]].iter().copied().collect();
+                reach[bp.y_slot + o].extend(add);
+            }
+        }
+        let mut before: Vec<BTreeSet<usize>> = vec![BTreeSet::new(); self.blocks.len()];
+        for (j, bp) in self.blocks.iter().enumerate().filter(|(j, _)| is_gs[*j]) {
+            for k in bp.u_off..bp.u_off + bp.nu {
+                before[j].extend(reach[self.u_from[k]].iter().filter(|&&p| p != j));
+            }
+        }
+        let mut order = Vec::new();
+        let mut left: Vec<usize> = (0..self.blocks.len()).filter(|&j| is_gs[j]).collect();
+        while !left.is_empty() {
+            // the first block whose predecessors all went; in a loop, the first left
+            let pick = left
+                .iter()
+                .position(|&j| before[j].iter().all(|p| order.contains(p)))
+                .unwrap_or(0);
+            order.push(left.remove(pick));
+        }
+        order
     }
 
     /// The sparsity of df/dy and the dependence of every signal slot on the unknowns,
@@ -2217,17 +2362,20 @@ impl Plan {
             }
         }
         let mut entries = Vec::new();
+        self.row_off = vec![0];
+        self.row_cols = Vec::new();
         for bp in &self.blocks {
-            if bp.nx == 0 {
-                continue;
+            if bp.nx > 0 {
+                let mut row: BTreeSet<usize> = (bp.x_off..bp.x_off + bp.nx).collect();
+                for k in bp.u_off..bp.u_off + bp.nu {
+                    row.extend(dep[self.u_from[k]].iter().copied());
+                }
+                for r in bp.x_off..bp.x_off + bp.nx {
+                    entries.extend(row.iter().map(|&c| (r, c)));
+                }
+                self.row_cols.extend(row);
             }
-            let mut row: BTreeSet<usize> = (bp.x_off..bp.x_off + bp.nx).collect();
-            for k in bp.u_off..bp.u_off + bp.nu {
-                row.extend(dep[self.u_from[k]].iter().copied());
-            }
-            for r in bp.x_off..bp.x_off + bp.nx {
-                entries.extend(row.iter().map(|&c| (r, c)));
-            }
+            self.row_off.push(self.row_cols.len());
         }
         for (t, &s) in self.tear_src.iter().enumerate() {
             let r = n_states + t;
@@ -2283,6 +2431,17 @@ impl Plan {
             coll: (0..self.blocks.len())
                 .map(|_| Collector::default())
                 .collect(),
+            pos: vec![NOT_LISTED; self.sparsity.n],
+            rows: vec![
+                0.0;
+                self.blocks
+                    .iter()
+                    .enumerate()
+                    .map(|(j, bp)| bp.nx * (self.row_off[j + 1] - self.row_off[j]))
+                    .max()
+                    .unwrap_or(0)
+            ],
+            regroup: Vec::new(),
         }
     }
 
@@ -2336,12 +2495,96 @@ impl Plan {
         }
     }
 
-    /// Adds `v` to ∂slot/∂(unknown `col`); entries outside the declared structure (a
-    /// block reporting a dependence it did not declare as feedthrough) are dropped.
-    fn add_dep(&self, dval: &mut [f64], slot: usize, col: usize, v: f64) {
-        let (a, b) = (self.dep_off[slot], self.dep_off[slot + 1]);
-        if let Ok(k) = self.dep_cols[a..b].binary_search(&col) {
-            dval[a + k] += v;
+    /// ∂(output `o` of block `bp`)/∂y into its slot's `dval`, by the chain rule from
+    /// the block's entries and the sensitivities of the slots its inputs read. Entries
+    /// outside the declared structure (a block reporting a dependence it did not declare
+    /// as feedthrough) are dropped.
+    fn output_sensitivity(
+        &self,
+        bp: &BlockPlan,
+        coll: &Collector,
+        o: usize,
+        dval: &mut [f64],
+        pos: &mut [usize],
+    ) {
+        let slot = bp.y_slot + o;
+        let deps = self.dep_off[slot]..self.dep_off[slot + 1];
+        if deps.is_empty() {
+            return;
+        }
+        dval[deps.clone()].fill(0.0);
+        for (q, &c) in deps.clone().zip(&self.dep_cols[deps.clone()]) {
+            pos[c] = q;
+        }
+        for &(_, st, v) in coll.dy_dx_of(o) {
+            if st < bp.nx {
+                let q = pos[bp.x_off + st];
+                if q != NOT_LISTED {
+                    dval[q] += v;
+                }
+            }
+        }
+        for &(_, i, v) in coll.dy_du_of(o) {
+            if i >= bp.nu || v == 0.0 {
+                continue;
+            }
+            let src = self.u_from[bp.u_off + i];
+            for p in self.dep_off[src]..self.dep_off[src + 1] {
+                let q = pos[self.dep_cols[p]];
+                if q != NOT_LISTED {
+                    dval[q] += v * dval[p];
+                }
+            }
+        }
+        for &c in &self.dep_cols[deps] {
+            pos[c] = NOT_LISTED;
+        }
+    }
+
+    /// Block `j`'s rows of `∂f/∂y`, summed in a dense buffer over the block's row
+    /// pattern and handed to `jac` once per entry: a frame's rows collect a product for
+    /// every (input, unknown) pair, thousands per entry of the sink.
+    fn state_rows(
+        &self,
+        j: usize,
+        coll: &Collector,
+        dval: &[f64],
+        pos: &mut [usize],
+        rows: &mut [f64],
+        jac: &mut dyn JacobianSink,
+    ) {
+        let bp = &self.blocks[j];
+        let cols = &self.row_cols[self.row_off[j]..self.row_off[j + 1]];
+        let w = cols.len();
+        for (q, &c) in cols.iter().enumerate() {
+            pos[c] = q;
+        }
+        let buf = &mut rows[..bp.nx * w];
+        for &(d, st, v) in &coll.dx_dx {
+            if d < bp.nx && st < bp.nx {
+                buf[d * w + pos[bp.x_off + st]] += v;
+            }
+        }
+        for &(d, i, v) in &coll.dx_du {
+            if d >= bp.nx || i >= bp.nu || v == 0.0 {
+                continue;
+            }
+            let src = self.u_from[bp.u_off + i];
+            let deps = self.dep_off[src]..self.dep_off[src + 1];
+            for (&c, &dv) in self.dep_cols[deps.clone()].iter().zip(&dval[deps]) {
+                buf[d * w + pos[c]] += v * dv;
+            }
+        }
+        for (d, row) in buf.chunks_exact_mut(w.max(1)).enumerate() {
+            for (v, &c) in row.iter_mut().zip(cols) {
+                if *v != 0.0 {
+                    jac.add(bp.x_off + d, c, *v);
+                    *v = 0.0;
+                }
+            }
+        }
+        for &c in cols {
+            pos[c] = NOT_LISTED;
         }
     }
 
@@ -2361,13 +2604,20 @@ impl Plan {
         }
         self.eval(inst, inputs, t, y, s);
         let Scratch {
-            u, dval, coll, fd, ..
+            u,
+            dval,
+            coll,
+            fd,
+            pos,
+            rows,
+            regroup,
+            ..
         } = s;
         for k in 0..self.n_tears() {
             dval[self.dep_off[self.tear_slot0 + k]] = 1.0;
         }
         // pass 1, in evaluation order: sensitivities of every output slot
-        for (k, stage) in self.stages.iter().enumerate() {
+        for stage in &self.stages {
             let j = stage.block;
             let bp = &self.blocks[j];
             let coll = &mut coll[j];
@@ -2387,52 +2637,20 @@ impl Plan {
                     coll.clear();
                     block_differences(inst[j].block.as_ref(), t, x, ub, fd, coll);
                 }
-            }
-            for &o in &self.stage_outs[stage.outs.clone()] {
-                let slot = bp.y_slot + o;
-                dval[self.dep_off[slot]..self.dep_off[slot + 1]].fill(0.0);
+                coll.group_outputs(bp.ny, regroup);
             }
             // outputs nothing reads (recorded only) need no sensitivities
-            let here = |o: usize| {
-                o < bp.ny
-                    && self.slot_read[bp.y_slot + o]
-                    && self.out_stage[bp.y_slot + o - self.n_in] == k
-            };
-            for &(o, st, v) in &coll.dy_dx {
-                if here(o) && st < bp.nx {
-                    self.add_dep(dval, bp.y_slot + o, bp.x_off + st, v);
-                }
-            }
-            for &(o, i, v) in &coll.dy_du {
-                if !here(o) || i >= bp.nu || v == 0.0 {
-                    continue;
-                }
-                let src = self.u_from[bp.u_off + i];
-                for p in self.dep_off[src]..self.dep_off[src + 1] {
-                    let dv = v * dval[p];
-                    self.add_dep(dval, bp.y_slot + o, self.dep_cols[p], dv);
+            for &o in &self.stage_outs[stage.outs.clone()] {
+                let slot = bp.y_slot + o;
+                if self.slot_read[slot] {
+                    self.output_sensitivity(bp, coll, o, dval, pos);
                 }
             }
         }
         // pass 2: state rows (their inputs may come from blocks later in the order)
-        for (bp, coll) in self.blocks.iter().zip(coll.iter()) {
-            if bp.nx == 0 {
-                continue;
-            }
-            for &(d, st, v) in &coll.dx_dx {
-                if d < bp.nx && st < bp.nx {
-                    jac.add(bp.x_off + d, bp.x_off + st, v);
-                }
-            }
-            for &(d, i, v) in &coll.dx_du {
-                if d >= bp.nx || i >= bp.nu || v == 0.0 {
-                    continue;
-                }
-                let src = self.u_from[bp.u_off + i];
-                let deps = self.dep_off[src]..self.dep_off[src + 1];
-                for (&col, &dv) in self.dep_cols[deps.clone()].iter().zip(&dval[deps]) {
-                    jac.add(bp.x_off + d, col, v * dv);
-                }
+        for (j, (bp, coll)) in self.blocks.iter().zip(coll.iter()).enumerate() {
+            if bp.nx > 0 {
+                self.state_rows(j, coll, dval, pos, rows, jac);
             }
         }
         let ns = self.n_states;
@@ -2579,10 +2797,22 @@ impl System {
     pub fn initial_values_at(&self, t: f64) -> Vec<f64> {
         let mut y = self.plan.x_start.clone();
         self.states_set_at(t, &mut y);
+        // an unconverged start is left to the integrator's consistent initialisation
+        let _ = self.solve_tears(t, &mut y);
+        y
+    }
+
+    /// Solves the tear variables `y[state_count()..]` for the states in
+    /// `y[..state_count()]`, the current inputs and time `t`: Newton with a
+    /// finite-difference Jacobian from the tear values in `y` as the first guess (so a
+    /// caller evaluating nearby states converges in one or two iterations). Above 400
+    /// tear variables, fixed-point sweeps. `Err` gives the largest residual left when
+    /// it did not converge (to 1e-9 of the tears' scale).
+    pub fn solve_tears(&self, t: f64, y: &mut [f64]) -> Result<(), String> {
         let t = self.block_time(t);
         let nt = self.plan.n_tears();
         if nt == 0 {
-            return y;
+            return Ok(());
         }
         let ns = self.plan.n_states;
         let mut s = self.plan.scratch();
@@ -2592,46 +2822,54 @@ impl System {
         let resid = |y: &[f64], f: &mut [f64], s: &mut Scratch| {
             self.plan.rhs(&self.def.instances, &self.inputs, t, y, f, s);
         };
+        let largest = |v: &[f64]| v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        let converged = |y: &[f64], r: &[f64], tol: f64| {
+            r.iter().all(|v| v.is_finite()) && largest(r) <= tol * (1.0 + largest(&y[ns..]))
+        };
         if nt > 400 {
-            // too many for a dense Newton here: fixed-point sweeps, the solver finishes
+            // too many for a dense Newton here: fixed-point sweeps
             for _ in 0..3 {
-                resid(&y, &mut f, &mut s);
+                resid(y, &mut f, &mut s);
                 for k in 0..nt {
                     y[ns + k] -= f[ns + k];
                 }
             }
-            return y;
-        }
-        let mut jac = vec![0.0; nt * nt];
-        for _ in 0..30 {
-            resid(&y, &mut f, &mut s);
-            let r = &f[ns..];
-            if !r.iter().all(|v| v.is_finite()) {
-                break;
-            }
-            let scale = 1.0 + y[ns..].iter().fold(0.0f64, |m, v| m.max(v.abs()));
-            if r.iter().fold(0.0f64, |m, v| m.max(v.abs())) <= 1e-13 * scale {
-                break;
-            }
-            for j in 0..nt {
-                let h = 1e-7 * (1.0 + y[ns + j].abs());
-                let save = y[ns + j];
-                y[ns + j] = save + h;
-                resid(&y, &mut f2, &mut s);
-                y[ns + j] = save;
-                for i in 0..nt {
-                    jac[i * nt + j] = (f2[ns + i] - f[ns + i]) / h;
+        } else {
+            let mut jac = vec![0.0; nt * nt];
+            for _ in 0..30 {
+                resid(y, &mut f, &mut s);
+                if !f[ns..].iter().all(|v| v.is_finite()) || converged(y, &f[ns..], 1e-13) {
+                    break;
+                }
+                for j in 0..nt {
+                    let h = 1e-7 * (1.0 + y[ns + j].abs());
+                    let save = y[ns + j];
+                    y[ns + j] = save + h;
+                    resid(y, &mut f2, &mut s);
+                    y[ns + j] = save;
+                    for i in 0..nt {
+                        jac[i * nt + j] = (f2[ns + i] - f[ns + i]) / h;
+                    }
+                }
+                let mut dz: Vec<f64> = f[ns..].iter().map(|v| -v).collect();
+                if !solve_dense(&mut jac, &mut dz, nt) {
+                    break;
+                }
+                for k in 0..nt {
+                    y[ns + k] += dz[k];
                 }
             }
-            let mut dz: Vec<f64> = f[ns..].iter().map(|v| -v).collect();
-            if !solve_dense(&mut jac, &mut dz, nt) {
-                break;
-            }
-            for k in 0..nt {
-                y[ns + k] += dz[k];
-            }
         }
-        y
+        resid(y, &mut f, &mut s);
+        if converged(y, &f[ns..], 1e-9) {
+            Ok(())
+        } else {
+            Err(format!(
+                "the algebraic loop did not converge at t = {t} s: largest residual {:e} of the tear variables {}",
+                largest(&f[ns..]),
+                self.torn_signals().join(", ")
+            ))
+        }
     }
 
     /// Algebraic loops whose equations are singular at the start values (at time `t`,
@@ -3016,25 +3254,42 @@ impl System {
     }
 
     /// Sampled subsystems at `t` (see [`Block::advance_sampled`]): unless `start`, every
-    /// block is advanced to `t` first; then each is given its inputs evaluated with the
+    /// block is advanced to `t` first — the Jacobi ones together, then the
+    /// [`Block::gauss_seidel`] ones one by one in signal-flow order, each given its
+    /// inputs evaluated just before; then each is given its inputs evaluated with the
     /// new outputs. Returns whether any block has something to sample (so the caller
     /// knows to refresh the algebraic unknowns). The error names the instance.
     pub fn sample_blocks(&mut self, t: f64, y: &[f64], start: bool) -> Result<bool, String> {
+        let tb = self.block_time(t);
         if !start {
-            for inst in &self.def.instances {
+            for inst in self
+                .def
+                .instances
+                .iter()
+                .filter(|i| !i.block.gauss_seidel())
+            {
                 inst.block
                     .advance_sampled(t)
                     .map_err(|e| format!("{}: {e}", inst.name))?;
             }
+            for &j in &self.plan.gauss_seidel {
+                self.plan
+                    .eval(&self.def.instances, &self.inputs, tb, y, &mut self.scratch);
+                let (inst, bp) = (&self.def.instances[j], &self.plan.blocks[j]);
+                let u = &self.scratch.u[bp.u_off..bp.u_off + bp.nu];
+                inst.block
+                    .sample_inputs(tb, u, false)
+                    .and_then(|_| inst.block.advance_sampled(t))
+                    .map_err(|e| format!("{}: {e}", inst.name))?;
+            }
         }
-        let t = self.block_time(t);
         self.plan
-            .eval(&self.def.instances, &self.inputs, t, y, &mut self.scratch);
+            .eval(&self.def.instances, &self.inputs, tb, y, &mut self.scratch);
         let mut any = false;
         for (inst, bp) in self.def.instances.iter().zip(&self.plan.blocks) {
             any |= inst
                 .block
-                .sample_inputs(t, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
+                .sample_inputs(tb, &self.scratch.u[bp.u_off..bp.u_off + bp.nu], start)
                 .map_err(|e| format!("{}: {e}", inst.name))?;
         }
         if start {

@@ -212,7 +212,7 @@ fn usage(s: &mut String, class: &str) {
 /// (`Fmi.ModelExchange` when it implements Model Exchange, else `Fmi.CoSimulation`),
 /// its settable parameters and the interface of an instance.
 pub fn fmu_doc_page(path: &std::path::Path) -> Result<String, String> {
-    use crate::fmu_import::block::{CoSimulationBlock, CO_SIMULATION};
+    use crate::fmu_import::block::{CoSimulationBlock, Master, CO_SIMULATION};
     use crate::fmu_import::me_block::{ModelExchangeBlock, MODEL_EXCHANGE};
     use spindle_fmi::description::{Causality, VariableType};
     let fmu = spindle_fmi::import::Fmu::load(path).map_err(|e| e.to_string())?;
@@ -223,7 +223,14 @@ pub fn fmu_doc_page(path: &std::path::Path) -> Result<String, String> {
         (MODEL_EXCHANGE, Box::new(b))
     } else {
         // The step does not change the interface.
-        let b = CoSimulationBlock::new(&fmu, "doc", 1.0, Params::new(), Vec::new())?;
+        let b = CoSimulationBlock::new(
+            &fmu,
+            "doc",
+            1.0,
+            Master::default(),
+            Params::new(),
+            Vec::new(),
+        )?;
         (CO_SIMULATION, Box::new(b))
     };
     let mut s = String::new();

@@ -101,12 +101,24 @@ pub(super) fn start_of(v: &ScalarVariable, scale: Scale) -> f64 {
     scale.factor * raw + scale.offset
 }
 
+/// `base[i]` → (`base`, i), for the elements of an array the FMU lists one by one.
+fn array_element(name: &str) -> Option<(&str, usize)> {
+    let (base, rest) = name.strip_suffix(']')?.split_once('[')?;
+    let i = rest.parse().ok()?;
+    (!base.is_empty()).then_some((base, i))
+}
+
+/// The ports of one causality: one scalar port per variable, except that consecutive
+/// variables `base[1]` … `base[n]` of the same kind and unit (an exported vector) are
+/// one vector port `base` of size n.
 pub(super) fn ports(
     md: &ModelDescription,
     causality: Causality,
 ) -> Result<(Vec<PortSpec>, Vec<Channel>), String> {
-    let mut specs = Vec::new();
-    let mut channels = Vec::new();
+    let mut specs: Vec<PortSpec> = Vec::new();
+    let mut channels: Vec<Channel> = Vec::new();
+    // the array base of the last port, while it can still grow
+    let mut open: Option<String> = None;
     for v in md.variables.iter().filter(|v| v.causality == causality) {
         let Some(kind) = kind_of(v) else {
             return Err(format!(
@@ -115,21 +127,39 @@ pub(super) fn ports(
             ));
         };
         let (unit, scale) = port_unit(md, v)?;
-        let description = v.description.clone().unwrap_or_else(|| match kind {
-            Kind::Real => format!("FMU {causality} {}", v.name),
-            Kind::Integer => format!("FMU {causality} {} (Integer)", v.name),
-            Kind::Boolean => format!("FMU {causality} {} (Boolean, 0/1)", v.name),
-        });
-        let mut spec = PortSpec::scalar(&v.name, &unit, &description);
-        if causality == Causality::Input {
-            spec = spec.with_default(start_of(v, scale));
-        }
-        specs.push(spec);
+        let element = array_element(&v.name);
+        let extends = match (element, &open, specs.last(), channels.last()) {
+            (Some((base, i)), Some(b), Some(last), Some(c)) => {
+                b == base && i == last.size + 1 && last.unit == unit && c.kind == kind
+            }
+            _ => false,
+        };
         channels.push(Channel {
             vr: v.value_reference,
             kind,
             scale,
         });
+        if extends {
+            if let Some(last) = specs.last_mut() {
+                last.size += 1;
+            }
+            continue;
+        }
+        let (name, first) = match element {
+            Some((base, 1)) => (base.to_string(), true),
+            _ => (v.name.clone(), false),
+        };
+        open = first.then(|| name.clone());
+        let description = v.description.clone().unwrap_or_else(|| match kind {
+            Kind::Real => format!("FMU {causality} {name}"),
+            Kind::Integer => format!("FMU {causality} {name} (Integer)"),
+            Kind::Boolean => format!("FMU {causality} {name} (Boolean, 0/1)"),
+        });
+        let mut spec = PortSpec::scalar(&name, &unit, &description);
+        if causality == Causality::Input {
+            spec = spec.with_default(start_of(v, scale));
+        }
+        specs.push(spec);
     }
     Ok((specs, channels))
 }
@@ -258,6 +288,24 @@ mod tests {
         assert_eq!(port_unit(&md, &real("y", None)).unwrap().0, "");
         let e = port_unit(&md, &real("z", Some("furlong"))).unwrap_err();
         assert!(e.contains("\"furlong\"") && e.contains("\"z\""), "{e}");
+    }
+
+    #[test]
+    fn consecutive_array_elements_are_one_vector_port() {
+        let mut md = description();
+        md.variables = ["p[1]", "p[2]", "p[3]", "q", "r[2]", "s[1]", "s[2]"]
+            .iter()
+            .map(|n| real(n, Some("m")))
+            .collect();
+        // an element in another unit starts a port of its own
+        md.variables.push(real("s[3]", Some("N")));
+        let (specs, channels) = ports(&md, Causality::Output).unwrap();
+        let shape: Vec<(&str, usize)> = specs.iter().map(|p| (p.name.as_str(), p.size)).collect();
+        assert_eq!(
+            shape,
+            [("p", 3), ("q", 1), ("r[2]", 1), ("s", 2), ("s[3]", 1)]
+        );
+        assert_eq!(channels.len(), 8);
     }
 
     #[test]

@@ -2,8 +2,9 @@
 //! and `Fmi.ModelExchange name(fmu = "file.fmu", <FMU parameter> = …)`: an imported FMU
 //! as a block instance. The FMU is loaded here (its path relative to the model file),
 //! its inputs and outputs become the ports (and, for Model Exchange, its continuous
-//! states the block's states), and every other modifier names an FMU variable to set
-//! before initialisation.
+//! states the block's states); for Co-Simulation `order`, `extrapolation` and
+//! `maxOutputJump` choose the master algorithm; every other modifier names an FMU
+//! variable to set before initialisation.
 
 use std::path::PathBuf;
 
@@ -12,11 +13,16 @@ use spindle_fmi::description::Causality;
 use spindle_fmi::import::Fmu;
 
 use super::*;
-use crate::fmu_import::block::{CoSimulationBlock, CO_SIMULATION};
+use crate::fmu_import::block::{CoSimulationBlock, Extrapolation, Master, CO_SIMULATION};
 use crate::fmu_import::me_block::{ModelExchangeBlock, MODEL_EXCHANGE};
 
 const FILE: &str = "fmu";
 const STEP: &str = "communicationStep";
+const ORDER: &str = "order";
+const EXTRAPOLATION: &str = "extrapolation";
+const MAX_JUMP: &str = "maxOutputJump";
+/// The modifiers that configure the block rather than name an FMU variable.
+const SETTINGS: [&str; 5] = [FILE, STEP, ORDER, EXTRAPOLATION, MAX_JUMP];
 
 impl Elaborator<'_> {
     /// Whether `type_name` is an FMU block class, and which.
@@ -181,15 +187,17 @@ impl Elaborator<'_> {
             }
         };
         let mut params = Params::new();
+        let mut master = Master::default();
         if let Some(h) = step {
             params.values.insert(STEP.into(), ParamValue::Real(h));
+            master = self.master_settings(mods, &mut params)?;
         }
         let mut start_values = Vec::new();
         let mut ok = true;
-        for (m, v) in mods
-            .iter()
-            .filter(|(m, _)| m.name.name != FILE && (step.is_none() || m.name.name != STEP))
-        {
+        for (m, v) in mods.iter().filter(|(m, _)| match step {
+            Some(_) => !SETTINGS.contains(&m.name.name.as_str()),
+            None => m.name.name != FILE,
+        }) {
             match self.fmu_start_value(&fmu, m, v) {
                 Ok((sv, p)) => {
                     params.values.insert(m.name.name.clone(), p);
@@ -205,7 +213,7 @@ impl Elaborator<'_> {
             return None;
         }
         let block: Result<Box<dyn Block>, String> = match step {
-            Some(h) => CoSimulationBlock::new(&fmu, name, h, params, start_values)
+            Some(h) => CoSimulationBlock::new(&fmu, name, h, master, params, start_values)
                 .map(|b| Box::new(b) as Box<dyn Block>),
             None => ModelExchangeBlock::new(&fmu, name, params, start_values)
                 .map(|b| Box::new(b) as Box<dyn Block>),
@@ -217,6 +225,57 @@ impl Elaborator<'_> {
                 None
             }
         }
+    }
+
+    /// The master algorithm's modifiers (`order`, `extrapolation`, `maxOutputJump`),
+    /// recorded in `params` for `spindle check`; `None` after reporting a bad value.
+    fn master_settings(
+        &mut self,
+        mods: &[(Modifier, Value)],
+        params: &mut Params,
+    ) -> Option<Master> {
+        let mut master = Master::default();
+        let mut ok = true;
+        for (m, v) in mods {
+            let key = m.name.name.as_str();
+            let set = match (key, &v.v) {
+                (ORDER, Val::Str(order)) if order == "jacobi" || order == "gaussSeidel" => {
+                    master.gauss_seidel = order == "gaussSeidel";
+                    params
+                        .values
+                        .insert("gaussSeidel".into(), ParamValue::Bool(master.gauss_seidel));
+                    true
+                }
+                (EXTRAPOLATION, Val::Num(n)) if v.dim.is_none() && (*n == 0.0 || *n == 1.0) => {
+                    master.extrapolation = if *n == 0.0 {
+                        Extrapolation::Hold
+                    } else {
+                        Extrapolation::Linear
+                    };
+                    params
+                        .values
+                        .insert(EXTRAPOLATION.into(), ParamValue::Real(*n));
+                    true
+                }
+                (MAX_JUMP, Val::Num(x)) if *x > 0.0 => {
+                    master.max_output_jump = Some(*x);
+                    params.values.insert(MAX_JUMP.into(), ParamValue::Real(*x));
+                    true
+                }
+                (ORDER | EXTRAPOLATION | MAX_JUMP, _) => false,
+                _ => true,
+            };
+            if !set {
+                let expected = match key {
+                    ORDER => "\"jacobi\" or \"gaussSeidel\"",
+                    EXTRAPOLATION => "0 (hold) or 1 (linear)",
+                    _ => "a positive number (in the outputs' SI units)",
+                };
+                self.err(m.value.span, format!("`{key}` must be {expected}"), None);
+                ok = false;
+            }
+        }
+        ok.then_some(master)
     }
 
     /// The start value of the FMU variable a modifier names.
