@@ -536,6 +536,57 @@ fn exported_rig_imported_back_equals_the_native_rig_at_the_points() {
     assert!(worst < 1e-3 * peak, "{worst}");
 }
 
+/// The peak of a run's sensor positions.
+fn peak_of(runs: &[Vec<(f64, f64)>]) -> f64 {
+    runs.iter()
+        .flatten()
+        .map(|(_, x)| x.abs())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn rig_with_its_controller_imported_as_model_exchange_equals_the_native_rig() {
+    let dir = setup("block-rig-me", &["AmbRigController"]);
+    let native = positions(&dir, "AmbRigNative", &[]);
+    // The controller's states join the one DAE: no communication step, so the only
+    // differences are the integrator's (the same tolerance, block differences of the
+    // FMU instead of the controller's own Jacobian).
+    let imported = positions(&dir, "AmbRigImportedMe", &[]);
+    let peak = peak_of(&native);
+    assert!(peak > 1e-6, "the unbalance moves the rotor: {peak} m");
+    let worst = worst_of(&native, &imported);
+    println!("rig, controller imported as Model Exchange: {worst:.3e} m (peak {peak:.3e} m)");
+    assert!(worst < 1e-6 * peak, "{worst} m of {peak} m");
+}
+
+#[test]
+fn exported_rig_imported_back_as_model_exchange_equals_the_native_rig() {
+    let dir = setup("block-rig-whole-me", &[]);
+    let rig = fmu_common::model("models/amb_rig.mo");
+    export(&dir, "AmbRig", &[&rig]);
+    let out = dir.join("native.csv");
+    spindle_ok(&[
+        "simulate",
+        &rig,
+        "--stop",
+        "0.02",
+        "--interval",
+        "1e-4",
+        "--rtol",
+        "1e-8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let native: Vec<_> = (1..=4)
+        .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
+        .collect();
+    let imported = positions(&dir, "AmbRigWholeMe", &[]);
+    let peak = peak_of(&native);
+    let worst = worst_of(&native, &imported);
+    println!("whole rig imported as Model Exchange: {worst:.3e} m (peak {peak:.3e} m)");
+    assert!(worst < 1e-6 * peak, "{worst} m of {peak} m");
+}
+
 /// The Reference FMUs' Van der Pol oscillator (forward Euler at a fixed 10 ms inside)
 /// as a block stepping every 0.1 s for 10 s: its outputs x0, x1 at the points, and how
 /// many steps were rejected.
