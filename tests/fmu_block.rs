@@ -713,3 +713,25 @@ fn gauss_seidel_in_a_loop_of_two_fmus_shrinks_the_coupling_error() {
     }
     assert!(g < 0.5 * j, "Gauss–Seidel {g} vs Jacobi {j}");
 }
+
+#[test]
+fn an_array_of_co_simulation_blocks_gives_each_element_its_own_slope() {
+    let dir = setup("block-array", &["Ramp"]);
+    for (slopes, params) in [
+        ([1.0, 2.0, 3.0], vec![]),
+        ([1.0, 2.0, -4.0], vec!["ramp[3].k=-4".to_string()]),
+    ] {
+        for (i, k) in slopes.iter().enumerate() {
+            let y = run(&dir, "RampArray", &params, &format!("y[{}]", i + 1));
+            assert_eq!(y.len(), 11, "ramp[{}]: one value per point", i + 1);
+            for (t, yi) in &y {
+                assert!(
+                    (yi - k * t).abs() < 1e-9,
+                    "ramp[{}] at t = {t}: {yi}, expected {}",
+                    i + 1,
+                    k * t
+                );
+            }
+        }
+    }
+}

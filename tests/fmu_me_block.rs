@@ -455,3 +455,68 @@ fn exported_mass_spring_damper_imported_as_model_exchange_matches_the_native_run
     println!("mass-spring-damper round trip: {d:.2e} of the deflection");
     assert!(d < 1e-6, "imported vs native: {d}");
 }
+
+#[test]
+fn an_array_of_dahlquist_blocks_gives_each_element_its_own_decay_rate() {
+    let dir = setup("me-dahlquist-array");
+    // Element 2 overridden from the command line, the others as split from {1, 2, 3}.
+    for (rates, extra) in [
+        ([1.0f64, 2.0, 3.0], &[][..]),
+        ([1.0, 0.5, 3.0], &["-p", "fmu[2].k=0.5"][..]),
+    ] {
+        let table = simulate(
+            &dir,
+            "DahlquistArray.mo",
+            &format!("array-{}", rates[1]),
+            extra,
+        );
+        for (i, k) in rates.iter().enumerate() {
+            let x = table.series(&format!("x[{}]", i + 1));
+            assert_eq!(x.last().unwrap().0, 2.0, "ran to the stop time");
+            let exact: Vec<(f64, f64)> = x.iter().map(|(t, _)| (*t, (-k * t).exp())).collect();
+            // e^(-3t) falls to 2.5e-3 of its start: below 1 % of it the solver's error
+            // is held to an absolute level rather than a relative one.
+            let err = max_relative(&x, &exact, 1e-2);
+            println!(
+                "fmu[{}] with k = {k}: largest relative error {err:.2e}",
+                i + 1
+            );
+            assert!(err < 1e-6, "fmu[{}], k = {k}: relative error {err}", i + 1);
+        }
+    }
+}
+
+#[test]
+fn an_array_modifier_of_the_wrong_size_is_a_located_error() {
+    let dir = setup("me-dahlquist-array-size");
+    let text = std::fs::read_to_string(dir.join("DahlquistArray.mo")).unwrap();
+    let m = dir.join("TwoRates.mo");
+    std::fs::write(
+        &m,
+        text.replace("k = {1, 2, 3}", "k = {1, 2}")
+            .replace("DahlquistArray", "TwoRates"),
+    )
+    .unwrap();
+    let o = spindle(&["check", m.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "accepted");
+    assert!(
+        err.contains("`k` has 2 values for the 3 elements of `fmu`")
+            && err.contains("TwoRates.mo:4:"),
+        "{err}"
+    );
+    // `each` gives every element the same value.
+    let each = dir.join("SameRate.mo");
+    std::fs::write(
+        &each,
+        text.replace("k = {1, 2, 3}", "each k = 2")
+            .replace("DahlquistArray", "SameRate"),
+    )
+    .unwrap();
+    let table = simulate(&dir, "SameRate.mo", "same", &[]);
+    for i in 1..=3 {
+        let x = table.series(&format!("x[{i}]"));
+        let exact: Vec<(f64, f64)> = x.iter().map(|(t, _)| (*t, (-2.0 * t).exp())).collect();
+        assert!(max_relative(&x, &exact, 0.0) < 1e-6, "x[{i}]");
+    }
+}

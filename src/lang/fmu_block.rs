@@ -1,12 +1,13 @@
 //! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`
 //! and `Fmi.ModelExchange name(fmu = "file.fmu", <FMU parameter> = …)`: an imported FMU
-//! as a block instance. The FMU is loaded here (its path relative to the model file),
+//! as a block instance (`name[n](…)`: n instances of one loaded FMU, the modifiers split
+//! per element as for native arrays). The FMU is loaded here (its path relative to the model file),
 //! its inputs and outputs become the ports (and, for Model Exchange, its continuous
 //! states the block's states); for Co-Simulation `order`, `extrapolation` and
 //! `maxOutputJump` choose the master algorithm; every other modifier names an FMU
 //! variable to set before initialisation.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use spindle_components::{Block, Dimension, ParamValue, Params};
 use spindle_fmi::description::Causality;
@@ -32,8 +33,9 @@ impl Elaborator<'_> {
             .find(|c| *c == type_name)
     }
 
-    /// One `Fmi.CoSimulation` or `Fmi.ModelExchange` instance (arrays of FMU blocks
-    /// are not supported).
+    /// A `Fmi.CoSimulation` or `Fmi.ModelExchange` instance, or a 1-D array of them
+    /// sharing one load of the archive: element `k` is `name[k]`, its modifiers split
+    /// by the language's array rules, `-p name[k].x=…` and `-p name.x=…` applied to it.
     pub(super) fn fmu_instance(
         &mut self,
         c: &ComponentDecl,
@@ -43,46 +45,160 @@ impl Elaborator<'_> {
         scope: &mut Scope,
         class: &'static str,
     ) -> Entity {
-        if size.is_some() {
-            self.err(
-                c.name.span,
-                format!("an {class} block cannot be an array"),
-                None,
-            );
+        let Some((fmu, path)) = self.load_fmu(c, mods, class) else {
+            return Entity::Broken;
+        };
+        if !self.array_values_fit(c, mods, size) {
             return Entity::Broken;
         }
-        let keys = Self::instance_keys(prefixes, &c.name.name, None);
-        let name = keys[0].clone();
-        let mods = self.with_overrides(&keys, mods, scope);
-        match self.build_fmu_block(c, &name, &mods, class) {
-            Some(block) => {
-                let tag = self.tag(c.name.span);
-                let inputs = block.interface().inputs.clone();
-                let outputs = block.interface().outputs.clone();
-                let states = block.interface().states.clone();
-                let params = block.interface().params.values.clone();
-                if let Err(e) = self.asm.add_block_tagged(&name, block, tag) {
-                    self.err(c.name.span, e.to_string(), None);
-                    return Entity::Broken;
-                }
-                self.blocks.push(FlatBlock {
-                    name: name.clone(),
-                    type_name: class.to_string(),
-                    description: c.description.clone(),
-                    params,
-                    specs: Vec::new(),
-                    inputs,
-                    outputs,
-                    states,
-                    span: c.name.span,
-                    param_spans: BTreeMap::new(),
-                });
-                Entity::Block {
-                    names: vec![Some(name)],
-                    array: false,
-                }
+        let n = size.unwrap_or(1);
+        let first_diag = self.diags.len();
+        let mut names = Vec::new();
+        for k in 0..n {
+            let keys = Self::instance_keys(prefixes, &c.name.name, size.map(|_| k));
+            let element: Vec<(Modifier, Value)> = mods
+                .iter()
+                .map(|(m, v)| {
+                    let each = m.each || size.is_none();
+                    let value = element_value(v, k, n, each, Some(ParamKind::Real));
+                    (m.clone(), value)
+                })
+                .collect();
+            let element = self.with_overrides(&keys, &element, scope);
+            let before = self.diags.len();
+            names.push(self.add_fmu_element(c, &keys[0], &fmu, &path, &element, class));
+            self.drop_repeated_diagnostics(first_diag, before);
+        }
+        Entity::Block {
+            names,
+            array: size.is_some(),
+        }
+    }
+
+    /// Whether every modifier of an array that is split element by element has one value
+    /// per element (FMU variables are scalars); a mismatch is reported at the value.
+    fn array_values_fit(
+        &mut self,
+        c: &ComponentDecl,
+        mods: &[(Modifier, Value)],
+        size: Option<usize>,
+    ) -> bool {
+        let Some(n) = size else {
+            return true;
+        };
+        let mut ok = true;
+        for (m, v) in mods.iter().filter(|(m, _)| !m.each) {
+            let len = match &v.v {
+                Val::Vector(x) => x.len(),
+                Val::Matrix(rows) => rows.len(),
+                _ => continue,
+            };
+            if len != n {
+                let key = &m.name.name;
+                self.err(
+                    m.value.span,
+                    format!(
+                        "`{key}` has {len} values for the {n} elements of `{}`",
+                        c.name.name
+                    ),
+                    Some(format!(
+                        "give one value per element, or `each {key} = …` for all"
+                    )),
+                );
+                ok = false;
             }
-            None => Entity::Broken,
+        }
+        ok
+    }
+
+    /// Removes the diagnostics from `from` on that repeat one already reported since
+    /// `since` (the elements of an array fail alike; each error is told once).
+    fn drop_repeated_diagnostics(&mut self, since: usize, from: usize) {
+        let (earlier, new) = self.diags.split_at(from);
+        let earlier = &earlier[since..];
+        let fresh: Vec<Diagnostic> = new
+            .iter()
+            .filter(|d| {
+                !earlier
+                    .iter()
+                    .any(|e| e.line == d.line && e.column == d.column && e.message == d.message)
+            })
+            .cloned()
+            .collect();
+        self.diags.truncate(from);
+        self.diags.extend(fresh);
+    }
+
+    /// Builds one FMU block named `name` and adds it to the assembly and the flat
+    /// listing; its name, or `None` after reporting why it could not be built.
+    fn add_fmu_element(
+        &mut self,
+        c: &ComponentDecl,
+        name: &str,
+        fmu: &Fmu,
+        path: &Path,
+        mods: &[(Modifier, Value)],
+        class: &'static str,
+    ) -> Option<String> {
+        let block = self.build_fmu_block(c, name, fmu, path, mods, class)?;
+        let tag = self.tag(c.name.span);
+        let inputs = block.interface().inputs.clone();
+        let outputs = block.interface().outputs.clone();
+        let states = block.interface().states.clone();
+        let params = block.interface().params.values.clone();
+        if let Err(e) = self.asm.add_block_tagged(name, block, tag) {
+            self.err(c.name.span, e.to_string(), None);
+            return None;
+        }
+        self.blocks.push(FlatBlock {
+            name: name.to_string(),
+            type_name: class.to_string(),
+            description: c.description.clone(),
+            params,
+            specs: Vec::new(),
+            inputs,
+            outputs,
+            states,
+            span: c.name.span,
+            param_spans: BTreeMap::new(),
+        });
+        Some(name.to_string())
+    }
+
+    /// The FMU named by the `fmu` modifier (its path relative to the model file),
+    /// loaded once for all elements of an array; `None` after reporting why not.
+    fn load_fmu(
+        &mut self,
+        c: &ComponentDecl,
+        mods: &[(Modifier, Value)],
+        class: &'static str,
+    ) -> Option<(Fmu, PathBuf)> {
+        let Some((file_mod, file_val)) = mods.iter().find(|(m, _)| m.name.name == FILE) else {
+            self.err(
+                c.name.span,
+                format!("{class} needs `{FILE} = \"file.fmu\"`"),
+                None,
+            );
+            return None;
+        };
+        let Val::Str(file) = &file_val.v else {
+            self.err(
+                file_mod.value.span,
+                format!("`{FILE}` must be a string (the FMU's path)"),
+                None,
+            );
+            return None;
+        };
+        let path = match &self.search_dir {
+            Some(dir) => dir.join(file),
+            None => PathBuf::from(file),
+        };
+        match Fmu::load(&path) {
+            Ok(f) => Some((f, path)),
+            Err(e) => {
+                self.err(file_mod.value.span, e.to_string(), None);
+                None
+            }
         }
     }
 
@@ -136,30 +252,12 @@ impl Elaborator<'_> {
         &mut self,
         c: &ComponentDecl,
         name: &str,
+        fmu: &Fmu,
+        path: &Path,
         mods: &[(Modifier, Value)],
         class: &'static str,
     ) -> Option<Box<dyn Block>> {
         let find = |key: &str| mods.iter().find(|(m, _)| m.name.name == key);
-        let Some((file_mod, file_val)) = find(FILE) else {
-            self.err(
-                c.name.span,
-                format!("{class} needs `{FILE} = \"file.fmu\"`"),
-                None,
-            );
-            return None;
-        };
-        let Val::Str(file) = &file_val.v else {
-            self.err(
-                file_mod.value.span,
-                format!("`{FILE}` must be a string (the FMU's path)"),
-                None,
-            );
-            return None;
-        };
-        let path = match &self.search_dir {
-            Some(dir) => dir.join(file),
-            None => PathBuf::from(file),
-        };
         let step = match find(STEP) {
             _ if class == MODEL_EXCHANGE => None,
             None => {
@@ -179,13 +277,6 @@ impl Elaborator<'_> {
                 }
             },
         };
-        let fmu = match Fmu::load(&path) {
-            Ok(f) => f,
-            Err(e) => {
-                self.err(file_mod.value.span, e.to_string(), None);
-                return None;
-            }
-        };
         let mut params = Params::new();
         let mut master = Master::default();
         if let Some(h) = step {
@@ -198,7 +289,7 @@ impl Elaborator<'_> {
             Some(_) => !SETTINGS.contains(&m.name.name.as_str()),
             None => m.name.name != FILE,
         }) {
-            match self.fmu_start_value(&fmu, m, v) {
+            match self.fmu_start_value(fmu, m, v) {
                 Ok((sv, p)) => {
                     params.values.insert(m.name.name.clone(), p);
                     start_values.push(sv);
@@ -213,9 +304,9 @@ impl Elaborator<'_> {
             return None;
         }
         let block: Result<Box<dyn Block>, String> = match step {
-            Some(h) => CoSimulationBlock::new(&fmu, name, h, master, params, start_values)
+            Some(h) => CoSimulationBlock::new(fmu, name, h, master, params, start_values)
                 .map(|b| Box::new(b) as Box<dyn Block>),
-            None => ModelExchangeBlock::new(&fmu, name, params, start_values)
+            None => ModelExchangeBlock::new(fmu, name, params, start_values)
                 .map(|b| Box::new(b) as Box<dyn Block>),
         };
         match block {
