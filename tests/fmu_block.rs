@@ -735,3 +735,55 @@ fn an_array_of_co_simulation_blocks_gives_each_element_its_own_slope() {
         }
     }
 }
+
+#[test]
+fn an_fmu_instantiable_once_per_process_is_refused_as_an_array() {
+    let dir = setup("block-array-once", &["Ramp"]);
+    let mut entries = spindle_fmi::archive::read_all(&dir.join("Ramp.fmu")).unwrap();
+    let md = entries
+        .iter_mut()
+        .find(|e| e.path == "modelDescription.xml")
+        .unwrap();
+    let text = String::from_utf8(md.data.clone()).unwrap().replace(
+        "canBeInstantiatedOnlyOncePerProcess=\"false\"",
+        "canBeInstantiatedOnlyOncePerProcess=\"true\"",
+    );
+    assert!(text.contains("canBeInstantiatedOnlyOncePerProcess=\"true\""));
+    md.data = text.into_bytes();
+    spindle_fmi::archive::pack(&dir.join("Once.fmu"), &entries).unwrap();
+    let array = std::fs::read_to_string(dir.join("RampArray.mo")).unwrap();
+    let write = |name: &str, text: String| {
+        let m = dir.join(format!("{name}.mo"));
+        std::fs::write(&m, text.replace("RampArray", name)).unwrap();
+        m
+    };
+    let three = write("OnceThree", array.replace("Ramp.fmu", "Once.fmu"));
+    let o = spindle(&["check", three.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success(), "three instances accepted");
+    assert!(
+        err.contains("canBeInstantiatedOnlyOncePerProcess") && err.contains("OnceThree.mo:4:"),
+        "{err}"
+    );
+    let one = write(
+        "OnceOne",
+        array
+            .replace("Ramp.fmu", "Once.fmu")
+            .replace("ramp[3]", "ramp[1]")
+            .replace("k = {1, 2, 3}", "k = {2}")
+            .replace("y[3]", "y")
+            .replace("y[i]", "y")
+            .replace("1:3", "1:1"),
+    );
+    // One element is one instance: allowed.
+    let out = dir.join("OnceOne.csv");
+    spindle_ok(&[
+        "simulate",
+        one.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let y = after_events(&out, "y");
+    assert_eq!(y.len(), 11, "one value per point");
+    assert!(y.iter().all(|(t, v)| (v - 2.0 * t).abs() < 1e-9), "{y:?}");
+}
