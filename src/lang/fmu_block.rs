@@ -1,9 +1,9 @@
 //! `Fmi.CoSimulation name(fmu = "file.fmu", communicationStep = h, <FMU parameter> = …)`
 //! and `Fmi.ModelExchange name(fmu = "file.fmu", <FMU parameter> = …)`: an imported FMU
 //! as a block instance (`name[n](…)`: n instances of one loaded FMU, the modifiers split
-//! per element as for native arrays). The FMU is loaded here (its path relative to the model file),
-//! its inputs and outputs become the ports (and, for Model Exchange, its continuous
-//! states the block's states); for Co-Simulation `order`, `extrapolation` and
+//! per element as for native arrays). The FMU is loaded here (its path relative to the
+//! model file), its inputs and outputs become the ports (and, for Model Exchange, its
+//! continuous states the block's states); for Co-Simulation `order`, `extrapolation` and
 //! `maxOutputJump` choose the master algorithm; every other modifier names an FMU
 //! variable to set before initialisation.
 
@@ -88,11 +88,10 @@ impl Elaborator<'_> {
         };
         let mut ok = true;
         for (m, v) in mods.iter().filter(|(m, _)| !m.each) {
-            let len = match &v.v {
-                Val::Vector(x) => x.len(),
-                Val::Matrix(rows) => rows.len(),
-                _ => continue,
+            let Val::Vector(x) = &v.v else {
+                continue;
             };
+            let len = x.len();
             if len != n {
                 let key = &m.name.name;
                 self.err(
