@@ -765,6 +765,12 @@ fn an_fmu_instantiable_once_per_process_is_refused_as_an_array() {
         err.contains("canBeInstantiatedOnlyOncePerProcess") && err.contains("OnceThree.mo:4:"),
         "{err}"
     );
+    // the file is named once, not once by the loader and again by the language
+    let headline = err
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_default();
+    assert_eq!(headline.matches("Once.fmu").count(), 1, "{err}");
     let one = write(
         "OnceOne",
         array

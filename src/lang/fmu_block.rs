@@ -311,7 +311,14 @@ impl Elaborator<'_> {
         match block {
             Ok(b) => Some(b),
             Err(e) => {
-                self.err(c.name.span, format!("{}: {e}", path.display()), None);
+                // the loader's own errors already start with the file
+                let file = path.display().to_string();
+                let message = if e.starts_with(&file) {
+                    e
+                } else {
+                    format!("{file}: {e}")
+                };
+                self.err(c.name.span, message, None);
                 None
             }
         }
