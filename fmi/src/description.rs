@@ -1,8 +1,12 @@
 //! `modelDescription.xml` of FMI 2.0: a data model, a writer (quick-xml) and a reader.
 //!
 //! Modelled: `ModelExchange`, `CoSimulation`,
-//! `UnitDefinitions`, `LogCategories`, `DefaultExperiment`, `ModelVariables` (Real, Integer, Boolean,
-//! String) and `ModelStructure` (`Outputs`, `Derivatives`, `InitialUnknowns`).
+//! `UnitDefinitions`, `TypeDefinitions` (`SimpleType`s), `LogCategories`, `DefaultExperiment`,
+//! `ModelVariables` (Real, Integer, Boolean, String) and `ModelStructure` (`Outputs`,
+//! `Derivatives`, `InitialUnknowns`).
+//! The reader resolves each variable's `declaredType`: a Real variable without its own
+//! `unit` or `nominal` takes the type's (FMI 2.0: the variable's attributes override the
+//! type's), so consumers see the effective values.
 //! [`ModelDescription::check`] applies the standard's consistency rules so that an
 //! exporter finds its own mistakes before an importer does.
 
@@ -85,12 +89,13 @@ str_enum!(Initial {
 #[derive(Clone, Debug, PartialEq)]
 pub enum VariableType {
     Real {
+        /// The variable's own unit, else (when read) that of its `declaredType`.
         unit: Option<String>,
         start: Option<f64>,
         /// 1-based index of the state this variable is the derivative of.
         derivative: Option<usize>,
         /// Typical magnitude (positive): importers scale tolerances and iteration
-        /// variables by it.
+        /// variables by it. The variable's own, else (when read) its `declaredType`'s.
         nominal: Option<f64>,
     },
     Integer {
@@ -212,6 +217,55 @@ pub struct UnitDefinition {
     pub offset: f64,
 }
 
+/// One `SimpleType` of `TypeDefinitions`: a named type variables refer to by `declaredType`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimpleType {
+    pub name: String,
+    pub description: Option<String>,
+    pub kind: SimpleTypeKind,
+}
+
+/// The type element of a `SimpleType`, with the attributes it passes on to variables.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SimpleTypeKind {
+    Real {
+        quantity: Option<String>,
+        unit: Option<String>,
+        display_unit: Option<String>,
+        nominal: Option<f64>,
+    },
+    Integer {
+        quantity: Option<String>,
+    },
+    Boolean,
+    String,
+    Enumeration {
+        quantity: Option<String>,
+        items: Vec<EnumerationItem>,
+    },
+}
+
+impl SimpleTypeKind {
+    /// The element name (`Real`, `Integer`, `Boolean`, `String`, `Enumeration`).
+    pub fn element_name(&self) -> &'static str {
+        match self {
+            SimpleTypeKind::Real { .. } => "Real",
+            SimpleTypeKind::Integer { .. } => "Integer",
+            SimpleTypeKind::Boolean => "Boolean",
+            SimpleTypeKind::String => "String",
+            SimpleTypeKind::Enumeration { .. } => "Enumeration",
+        }
+    }
+}
+
+/// One `Item` of an `Enumeration` type.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnumerationItem {
+    pub name: String,
+    pub value: i32,
+    pub description: Option<String>,
+}
+
 /// `DefaultExperiment`.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct DefaultExperiment {
@@ -256,6 +310,7 @@ pub struct ModelDescription {
     pub co_simulation: Option<CoSimulation>,
     pub model_exchange: Option<ModelExchange>,
     pub unit_definitions: Vec<UnitDefinition>,
+    pub type_definitions: Vec<SimpleType>,
     /// (name, description)
     pub log_categories: Vec<(String, String)>,
     pub default_experiment: Option<DefaultExperiment>,
@@ -319,6 +374,13 @@ fn parse_bool(s: &str) -> Result<bool, XmlError> {
     }
 }
 
+/// Adds an optional attribute.
+fn push(e: &mut BytesStart<'_>, name: &str, value: &Option<String>) {
+    if let Some(v) = value {
+        e.push_attribute((name, v.as_str()));
+    }
+}
+
 fn join_indices(v: &[usize]) -> String {
     v.iter()
         .map(|i| i.to_string())
@@ -343,6 +405,7 @@ impl ModelDescription {
             co_simulation: None,
             model_exchange: None,
             unit_definitions: Vec::new(),
+            type_definitions: Vec::new(),
             log_categories: Vec::new(),
             default_experiment: None,
             variables: Vec::new(),
@@ -480,6 +543,13 @@ impl ModelDescription {
             .iter()
             .map(|u| u.name.as_str())
             .collect();
+        for t in &self.type_definitions {
+            if let SimpleTypeKind::Real { unit: Some(u), .. } = &t.kind {
+                if !units.contains(u.as_str()) {
+                    problems.push(format!("unit {u:?} of type {:?} is not defined", t.name));
+                }
+            }
+        }
         for v in &self.variables {
             if !names.insert(v.name.as_str()) {
                 problems.push(format!("variable name {:?} is not unique", v.name));
@@ -713,6 +783,8 @@ impl ModelDescription {
             )))?;
         }
 
+        self.write_type_definitions(w)?;
+
         if !self.log_categories.is_empty() {
             w.write_event(Event::Start(BytesStart::new("LogCategories")))?;
             for (name, desc) in &self.log_categories {
@@ -837,6 +909,107 @@ impl ModelDescription {
         Ok(())
     }
 
+    fn write_type_definitions(&self, w: &mut Writer<Cursor<Vec<u8>>>) -> std::io::Result<()> {
+        if self.type_definitions.is_empty() {
+            return Ok(());
+        }
+        w.write_event(Event::Start(BytesStart::new("TypeDefinitions")))?;
+        for t in &self.type_definitions {
+            let mut e = BytesStart::new("SimpleType");
+            e.push_attribute(("name", t.name.as_str()));
+            if let Some(d) = &t.description {
+                e.push_attribute(("description", d.as_str()));
+            }
+            w.write_event(Event::Start(e))?;
+            let mut k = BytesStart::new(t.kind.element_name());
+            match &t.kind {
+                SimpleTypeKind::Real {
+                    quantity,
+                    unit,
+                    display_unit,
+                    nominal,
+                } => {
+                    push(&mut k, "quantity", quantity);
+                    push(&mut k, "unit", unit);
+                    push(&mut k, "displayUnit", display_unit);
+                    push(&mut k, "nominal", &nominal.map(format_real));
+                    w.write_event(Event::Empty(k))?;
+                }
+                SimpleTypeKind::Integer { quantity } => {
+                    push(&mut k, "quantity", quantity);
+                    w.write_event(Event::Empty(k))?;
+                }
+                SimpleTypeKind::Boolean | SimpleTypeKind::String => {
+                    w.write_event(Event::Empty(k))?;
+                }
+                SimpleTypeKind::Enumeration { quantity, items } => {
+                    push(&mut k, "quantity", quantity);
+                    w.write_event(Event::Start(k))?;
+                    for item in items {
+                        let mut e = BytesStart::new("Item");
+                        e.push_attribute(("name", item.name.as_str()));
+                        e.push_attribute(("value", item.value.to_string().as_str()));
+                        push(&mut e, "description", &item.description);
+                        w.write_event(Event::Empty(e))?;
+                    }
+                    w.write_event(Event::End(quick_xml::events::BytesEnd::new("Enumeration")))?;
+                }
+            }
+            w.write_event(Event::End(quick_xml::events::BytesEnd::new("SimpleType")))?;
+        }
+        w.write_event(Event::End(quick_xml::events::BytesEnd::new(
+            "TypeDefinitions",
+        )))
+    }
+
+    /// Gives each variable that names a `declaredType` what it does not declare itself
+    /// (a Real's unit and nominal). `declared` holds (variable index, the variable's type
+    /// element, the type name). An unknown type, or one of another kind, is an error.
+    fn resolve_declared_types(
+        &mut self,
+        declared: &[(usize, String, String)],
+    ) -> Result<(), XmlError> {
+        for (index, element, type_name) in declared {
+            let Some(v) = self.variables.get(*index) else {
+                continue;
+            };
+            let Some(t) = self.type_definitions.iter().find(|t| &t.name == type_name) else {
+                return Err(XmlError(format!(
+                    "variable {:?}: declaredType {type_name:?} is not a SimpleType of TypeDefinitions",
+                    v.name
+                )));
+            };
+            let same_kind = match element.as_str() {
+                "Enumeration" => matches!(t.kind, SimpleTypeKind::Enumeration { .. }),
+                e => e == t.kind.element_name(),
+            };
+            if !same_kind {
+                return Err(XmlError(format!(
+                    "variable {:?} is {element} but its declaredType {type_name:?} is {}",
+                    v.name,
+                    t.kind.element_name()
+                )));
+            }
+            if let (
+                SimpleTypeKind::Real {
+                    unit: type_unit,
+                    nominal: type_nominal,
+                    ..
+                },
+                VariableType::Real { unit, nominal, .. },
+            ) = (&t.kind, &mut self.variables[*index].ty)
+            {
+                if unit.is_none() {
+                    unit.clone_from(type_unit);
+                }
+                if nominal.is_none() {
+                    *nominal = *type_nominal;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Reads a `modelDescription.xml` (FMI 2.0).
     pub fn from_xml(text: &str) -> Result<Self, XmlError> {
         let mut reader = Reader::from_str(text);
@@ -846,6 +1019,9 @@ impl ModelDescription {
         let mut stack: Vec<String> = Vec::new();
         let mut current: Option<ScalarVariable> = None;
         let mut current_unit: Option<UnitDefinition> = None;
+        let mut current_type: Option<SimpleType> = None;
+        // (variable index, its type element, the declaredType), resolved once all is read
+        let mut declared: Vec<(usize, String, String)> = Vec::new();
         loop {
             let ev = reader
                 .read_event()
@@ -864,6 +1040,11 @@ impl ModelDescription {
                         "Unit" => {
                             if let Some(u) = current_unit.take() {
                                 md.unit_definitions.push(u);
+                            }
+                        }
+                        "SimpleType" => {
+                            if let Some(t) = current_type.take() {
+                                md.type_definitions.push(t);
                             }
                         }
                         _ => {}
@@ -986,6 +1167,57 @@ impl ModelDescription {
                         }
                     }
                 }
+                ("TypeDefinitions", "SimpleType") => {
+                    current_type = Some(SimpleType {
+                        name: req("name")?,
+                        description: get("description"),
+                        kind: SimpleTypeKind::String,
+                    });
+                }
+                ("SimpleType", kind) => {
+                    if let Some(t) = current_type.as_mut() {
+                        t.kind = match kind {
+                            "Real" => SimpleTypeKind::Real {
+                                quantity: get("quantity"),
+                                unit: get("unit"),
+                                display_unit: get("displayUnit"),
+                                nominal: get("nominal").map(|s| parse_real(&s)).transpose()?,
+                            },
+                            "Integer" => SimpleTypeKind::Integer {
+                                quantity: get("quantity"),
+                            },
+                            "Boolean" => SimpleTypeKind::Boolean,
+                            "String" => SimpleTypeKind::String,
+                            "Enumeration" => SimpleTypeKind::Enumeration {
+                                quantity: get("quantity"),
+                                items: Vec::new(),
+                            },
+                            other => {
+                                return Err(XmlError(format!(
+                                    "SimpleType {:?}: unknown type element <{other}>",
+                                    t.name
+                                )))
+                            }
+                        };
+                    }
+                }
+                ("Enumeration", "Item") => {
+                    if let Some(SimpleType {
+                        kind: SimpleTypeKind::Enumeration { items, .. },
+                        ..
+                    }) = current_type.as_mut()
+                    {
+                        let name = req("name")?;
+                        let value = req("value")?.trim().parse().map_err(|_| {
+                            XmlError(format!("Item {name:?}: value is not an integer"))
+                        })?;
+                        items.push(EnumerationItem {
+                            name,
+                            value,
+                            description: get("description"),
+                        });
+                    }
+                }
                 ("LogCategories", "Category") => {
                     md.log_categories
                         .push((req("name")?, get("description").unwrap_or_default()));
@@ -1032,6 +1264,9 @@ impl ModelDescription {
                     });
                 }
                 ("ScalarVariable", ty) => {
+                    if let (Some(t), true) = (get("declaredType"), current.is_some()) {
+                        declared.push((md.variables.len(), ty.to_string(), t));
+                    }
                     if let Some(v) = current.as_mut() {
                         v.ty = match ty {
                             "Real" => VariableType::Real {
@@ -1097,6 +1332,7 @@ impl ModelDescription {
         if !stack.is_empty() {
             return Err(XmlError(format!("unclosed <{}>", stack.join("> <"))));
         }
+        md.resolve_declared_types(&declared)?;
         Ok(md)
     }
 }

@@ -261,3 +261,160 @@ fn archive_round_trip_and_layout() {
     assert!(archive::pack(&dir.join("bad.fmu"), &[Entry::file("a\\b", "x")]).is_err());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A description whose variables get units through `TypeDefinitions`, with `types`
+/// as the `SimpleType`s and `vars` as the `ScalarVariable`s.
+fn typed_description(types: &str, vars: &str) -> String {
+    format!(
+        r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Typed" guid="{{1}}">
+  <UnitDefinitions>
+    <Unit name="m"><BaseUnit m="1"/></Unit>
+    <Unit name="mm"><BaseUnit m="1" factor="0.001"/></Unit>
+    <Unit name="m/s"><BaseUnit m="1" s="-1"/></Unit>
+  </UnitDefinitions>
+  <TypeDefinitions>{types}</TypeDefinitions>
+  <ModelVariables>{vars}</ModelVariables>
+  <ModelStructure/>
+</fmiModelDescription>"#
+    )
+}
+
+const TYPES: &str = r#"
+    <SimpleType name="Position" description="a length">
+      <Real quantity="Length" unit="m" displayUnit="mm" nominal="0.01"/>
+    </SimpleType>
+    <SimpleType name="Velocity"><Real unit="m/s"/></SimpleType>
+    <SimpleType name="Count"><Integer quantity="Number"/></SimpleType>
+    <SimpleType name="Switch"><Boolean/></SimpleType>
+    <SimpleType name="Label"><String/></SimpleType>
+    <SimpleType name="Mode">
+      <Enumeration>
+        <Item name="off" value="1"/>
+        <Item name="on" value="2" description="running"/>
+      </Enumeration>
+    </SimpleType>"#;
+
+fn real_unit_and_nominal(md: &ModelDescription, name: &str) -> (Option<String>, Option<f64>) {
+    let v = md.variables.iter().find(|v| v.name == name).unwrap();
+    match &v.ty {
+        VariableType::Real { unit, nominal, .. } => (unit.clone(), *nominal),
+        other => panic!("{name} is {other:?}"),
+    }
+}
+
+#[test]
+fn declared_types_give_units_and_nominals_the_variable_does_not_declare() {
+    let vars = r#"
+    <ScalarVariable name="x" valueReference="0" causality="output"><Real declaredType="Position"/></ScalarVariable>
+    <ScalarVariable name="xMm" valueReference="1" causality="output"><Real declaredType="Position" unit="mm" nominal="5"/></ScalarVariable>
+    <ScalarVariable name="w" valueReference="2" causality="output"><Real declaredType="Velocity"/></ScalarVariable>
+    <ScalarVariable name="plain" valueReference="3" causality="output"><Real/></ScalarVariable>
+    <ScalarVariable name="n" valueReference="0" causality="output"><Integer declaredType="Count"/></ScalarVariable>
+    <ScalarVariable name="on" valueReference="0" causality="output"><Boolean declaredType="Switch"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="1" causality="output"><Enumeration declaredType="Mode"/></ScalarVariable>"#;
+    let md = ModelDescription::from_xml(&typed_description(TYPES, vars)).unwrap();
+    // The type's unit and nominal where the variable has none; the variable's own win.
+    assert_eq!(
+        real_unit_and_nominal(&md, "x"),
+        (Some("m".into()), Some(0.01))
+    );
+    assert_eq!(
+        real_unit_and_nominal(&md, "xMm"),
+        (Some("mm".into()), Some(5.0))
+    );
+    assert_eq!(real_unit_and_nominal(&md, "w"), (Some("m/s".into()), None));
+    assert_eq!(real_unit_and_nominal(&md, "plain"), (None, None));
+    let names: Vec<&str> = md
+        .type_definitions
+        .iter()
+        .map(|t| t.name.as_str())
+        .collect();
+    assert_eq!(
+        names,
+        ["Position", "Velocity", "Count", "Switch", "Label", "Mode"]
+    );
+    assert_eq!(
+        md.type_definitions[0],
+        SimpleType {
+            name: "Position".into(),
+            description: Some("a length".into()),
+            kind: SimpleTypeKind::Real {
+                quantity: Some("Length".into()),
+                unit: Some("m".into()),
+                display_unit: Some("mm".into()),
+                nominal: Some(0.01),
+            },
+        }
+    );
+    let SimpleTypeKind::Enumeration { items, .. } = &md.type_definitions[5].kind else {
+        panic!("Mode is {:?}", md.type_definitions[5].kind);
+    };
+    assert_eq!(
+        items
+            .iter()
+            .map(|i| (i.name.as_str(), i.value))
+            .collect::<Vec<_>>(),
+        [("off", 1), ("on", 2)]
+    );
+    assert_eq!(items[1].description.as_deref(), Some("running"));
+    // Written and read back, the types and the effective units are kept.
+    assert_eq!(ModelDescription::from_xml(&md.to_xml()).unwrap(), md);
+    // The type's unit must be defined like a variable's.
+    let undefined = TYPES.replace(r#"unit="m/s""#, r#"unit="furlong""#);
+    let md = ModelDescription::from_xml(&typed_description(&undefined, "")).unwrap();
+    assert!(
+        md.check()
+            .iter()
+            .any(|p| p == "unit \"furlong\" of type \"Velocity\" is not defined"),
+        "{:?}",
+        md.check()
+    );
+}
+
+#[test]
+fn an_unknown_or_mismatched_declared_type_is_an_error_naming_variable_and_type() {
+    let unknown = r#"<ScalarVariable name="h" valueReference="0" causality="output"><Real declaredType="Height"/></ScalarVariable>"#;
+    let err = ModelDescription::from_xml(&typed_description(TYPES, unknown)).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "modelDescription.xml: variable \"h\": declaredType \"Height\" is not a SimpleType of TypeDefinitions"
+    );
+    let mismatched = r#"<ScalarVariable name="h" valueReference="0" causality="output"><Real declaredType="Count"/></ScalarVariable>"#;
+    let err = ModelDescription::from_xml(&typed_description(TYPES, mismatched)).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "modelDescription.xml: variable \"h\" is Real but its declaredType \"Count\" is Integer"
+    );
+}
+
+#[test]
+fn reference_bouncing_ball_variables_carry_their_declared_types_units() {
+    let fmu = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../tests/data/fmus/reference-fmus/BouncingBall.fmu"
+    );
+    let xml = archive::read_entry(std::path::Path::new(fmu), "modelDescription.xml").unwrap();
+    let md = ModelDescription::from_xml(std::str::from_utf8(&xml).unwrap()).unwrap();
+    let units: Vec<(&str, Option<&str>)> = md
+        .variables
+        .iter()
+        .map(|v| match &v.ty {
+            VariableType::Real { unit, .. } => (v.name.as_str(), unit.as_deref()),
+            _ => (v.name.as_str(), None),
+        })
+        .collect();
+    assert_eq!(
+        units,
+        [
+            ("time", None),
+            ("h", Some("m")),
+            ("der(h)", Some("m/s")),
+            ("v", Some("m/s")),
+            ("der(v)", Some("m/s2")),
+            ("g", Some("m/s2")),
+            ("e", None),
+            ("v_min", Some("m/s")),
+        ]
+    );
+}
