@@ -298,16 +298,39 @@ fn check_lists_the_fmu_blocks_ports_and_states() {
     let text = String::from_utf8_lossy(&o.stdout);
     for line in [
         "ball: Fmi.ModelExchange",
-        "output h  Position of the ball",
-        "state h_state  Position of the ball",
-        "state v_state  Velocity of the ball",
+        "output h [m]  Position of the ball",
+        "output v [m/s]  Velocity of the ball",
+        "state h_state [m]  Position of the ball",
+        "state v_state [m/s]  Velocity of the ball",
         "e = 0.7",
         "continuous states: 2",
     ] {
         assert!(text.contains(line), "no {line:?} in\n{text}");
     }
-    // Units declared on the variables are the ports' and states' (BouncingBall's come
-    // through declared types, which are not read).
+    // BouncingBall's units come through its variables' declared types (`Position`,
+    // `Velocity`); `fmu info` shows them as the variables' units.
+    let o = spindle_ok(&[
+        "fmu",
+        "info",
+        dir.join("BouncingBall.fmu").to_str().unwrap(),
+    ]);
+    let text = String::from_utf8_lossy(&o.stdout);
+    let unit_of = |name: &str| {
+        let row = text
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("a row for {name} in\n{text}"));
+        row.split_whitespace()
+            .nth(6)
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert_eq!(
+        [unit_of("h"), unit_of("v"), unit_of("g")],
+        ["m", "m/s", "m/s2"],
+        "{text}"
+    );
+    // Units declared on the variables themselves are the ports' and states' too.
     let o = spindle_ok(&["check", dir.join("LagChain.mo").to_str().unwrap()]);
     let text = String::from_utf8_lossy(&o.stdout);
     for line in [
@@ -338,6 +361,56 @@ fn unit_mismatch_on_a_model_exchange_port_is_a_located_error() {
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(
         err.contains("units differ") && err.contains("LagUnitMismatch.mo:8:3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn unit_from_a_declared_type_is_checked_at_the_connect() {
+    let dir = setup("me-declared-units");
+    let o = spindle(&[
+        "check",
+        dir.join("BouncingBallUnitMismatch.mo").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("units differ") && err.contains("BouncingBallUnitMismatch.mo:7:3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_unknown_declared_type_is_an_error_naming_the_variable_and_the_type() {
+    let dir = setup("me-unknown-type");
+    let mut entries = spindle_fmi::archive::read_all(&dir.join("BouncingBall.fmu")).unwrap();
+    let md = entries
+        .iter_mut()
+        .find(|e| e.path == "modelDescription.xml")
+        .unwrap();
+    let text = String::from_utf8(md.data.clone()).unwrap();
+    assert!(text.contains(r#"declaredType="Position""#));
+    md.data = text
+        .replace(r#"declaredType="Position""#, r#"declaredType="Height""#)
+        .into_bytes();
+    let fmu = dir.join("BadType.fmu");
+    spindle_fmi::archive::pack(&fmu, &entries).unwrap();
+    let message = r#"variable "h": declaredType "Height" is not a SimpleType of TypeDefinitions"#;
+    let o = spindle(&["fmu", "info", fmu.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("BadType.fmu: modelDescription.xml: ") && err.contains(message),
+        "{err}"
+    );
+    let model = dir.join("BadType.mo");
+    let netlist = std::fs::read_to_string(dir.join("BouncingBall.mo")).unwrap();
+    std::fs::write(&model, netlist.replace("BouncingBall.fmu", "BadType.fmu")).unwrap();
+    let o = spindle(&["check", model.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("BadType.mo:4:") && err.contains(message),
         "{err}"
     );
 }

@@ -538,7 +538,7 @@ fn parse_description(fmu: &Path, bytes: &[u8]) -> Result<ModelDescription, FmuEr
     let text = std::str::from_utf8(bytes)
         .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(format!("not UTF-8: {e}"))))?;
     let md = ModelDescription::from_xml(text)
-        .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(e.to_string())))?;
+        .map_err(|e| fmu_error(fmu, FmuErrorKind::Description(e.0)))?;
     if md.fmi_version != "2.0" && !md.fmi_version.starts_with("2.0.") {
         return Err(fmu_error(
             fmu,

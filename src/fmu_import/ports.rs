@@ -34,8 +34,9 @@ pub(super) enum Kind {
     Boolean,
 }
 
-/// The FMU's dimension of a unit: from its `UnitDefinitions` (with the factor and offset
-/// to SI), else the unit name read as a Spindle unit; no unit is unchecked.
+/// The FMU's dimension of a variable's effective unit (its own, else its `declaredType`'s,
+/// as the description reader resolves it): from its `UnitDefinitions` (with the factor and
+/// offset to SI), else the unit name read as a Spindle unit; no unit is unchecked.
 pub(super) fn port_unit(
     md: &ModelDescription,
     v: &ScalarVariable,
