@@ -381,6 +381,21 @@ fn unit_from_a_declared_type_is_checked_at_the_connect() {
 }
 
 #[test]
+fn a_parameter_value_in_the_wrong_unit_is_a_located_error() {
+    let dir = setup("me-parameter-unit");
+    let o = spindle(&[
+        "check",
+        dir.join("BouncingBallParameterUnit.mo").to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("`g` is in m/s2") && err.contains("BouncingBallParameterUnit.mo:4:"),
+        "{err}"
+    );
+}
+
+#[test]
 fn an_unknown_declared_type_is_an_error_naming_the_variable_and_the_type() {
     let dir = setup("me-unknown-type");
     let mut entries = spindle_fmi::archive::read_all(&dir.join("BouncingBall.fmu")).unwrap();

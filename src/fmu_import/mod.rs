@@ -14,7 +14,7 @@ pub mod me;
 pub mod me_block;
 mod ports;
 
-pub use ports::start_value;
+pub use ports::{start_value, unit_dimension};
 
 use spindle_components::TimeSeries;
 use spindle_fmi::description::{Causality, ScalarVariable, Variability, VariableType};

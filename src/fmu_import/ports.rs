@@ -19,6 +19,12 @@ pub(super) struct Scale {
     pub offset: f64,
 }
 
+/// No conversion: the unit is SI (or absent).
+const IDENTITY: Scale = Scale {
+    factor: 1.0,
+    offset: 0.0,
+};
+
 /// One FMU variable behind a port.
 #[derive(Clone, Debug)]
 pub(super) struct Channel {
@@ -41,10 +47,7 @@ pub(super) fn port_unit(
     md: &ModelDescription,
     v: &ScalarVariable,
 ) -> Result<(String, Scale), String> {
-    let identity = Scale {
-        factor: 1.0,
-        offset: 0.0,
-    };
+    let identity = IDENTITY;
     let VariableType::Real {
         unit: Some(unit), ..
     } = &v.ty
@@ -62,6 +65,14 @@ pub(super) fn port_unit(
                 v.name
             )
         })
+}
+
+/// The dimension of a variable's unit, when it has one Spindle can read.
+pub fn unit_dimension(md: &ModelDescription, v: &ScalarVariable) -> Option<Dimension> {
+    match port_unit(md, v) {
+        Ok((unit, _)) if !unit.is_empty() => Dimension::parse(&unit).ok(),
+        _ => None,
+    }
 }
 
 pub(super) fn dimension_of(def: &UnitDefinition) -> Result<Dimension, String> {
@@ -165,8 +176,14 @@ pub(super) fn ports(
     Ok((specs, channels))
 }
 
-/// A netlist value for an FMU variable, typed by it.
-pub fn start_value(v: &ScalarVariable, value: &ParamValue) -> Result<StartValue, String> {
+/// A netlist value for an FMU variable, typed by it. Netlist values are SI, like the
+/// ports' values: a Real is converted to the variable's unit (5 mm arrives as 0.005 and
+/// is set as 5); a unit Spindle cannot read passes the number as given.
+pub fn start_value(
+    md: &ModelDescription,
+    v: &ScalarVariable,
+    value: &ParamValue,
+) -> Result<StartValue, String> {
     let vr = v.value_reference;
     let number = match value {
         ParamValue::Real(x) if x.is_finite() => *x,
@@ -174,7 +191,10 @@ pub fn start_value(v: &ScalarVariable, value: &ParamValue) -> Result<StartValue,
         _ => return Err("expected a finite number or a Boolean".into()),
     };
     Ok(match v.ty {
-        VariableType::Real { .. } => StartValue::Real(vr, number),
+        VariableType::Real { .. } => {
+            let scale = port_unit(md, v).map_or(IDENTITY, |(_, scale)| scale);
+            StartValue::Real(vr, (number - scale.offset) / scale.factor)
+        }
         VariableType::Integer { .. } if number.fract() == 0.0 && number.abs() < 2.0e9 => {
             StartValue::Integer(vr, number as i32)
         }
@@ -310,22 +330,41 @@ mod tests {
     }
 
     #[test]
+    fn netlist_values_arrive_in_si_and_are_set_in_the_variables_unit() {
+        let md = description();
+        let set = |unit: &str, si: f64| match start_value(
+            &md,
+            &real("p", Some(unit)),
+            &ParamValue::Real(si),
+        ) {
+            Ok(StartValue::Real(_, raw)) => raw,
+            other => panic!("{other:?}"),
+        };
+        assert!((set("mm", 0.005) - 5.0).abs() < 1e-12);
+        assert!((set("degC", 300.0) - 26.85).abs() < 1e-9);
+        assert_eq!(set("N", 3.0), 3.0);
+        // a unit Spindle cannot read: the number as given
+        assert_eq!(set("furlong", 3.0), 3.0);
+    }
+
+    #[test]
     fn netlist_values_are_typed_by_the_variable() {
+        let md = description();
         let mut v = real("k", None);
         assert_eq!(
-            start_value(&v, &ParamValue::Real(3.0)),
+            start_value(&md, &v, &ParamValue::Real(3.0)),
             Ok(StartValue::Real(0, 3.0))
         );
         v.ty = VariableType::Integer { start: None };
         assert_eq!(
-            start_value(&v, &ParamValue::Real(3.0)),
+            start_value(&md, &v, &ParamValue::Real(3.0)),
             Ok(StartValue::Integer(0, 3))
         );
-        assert!(start_value(&v, &ParamValue::Real(2.5)).is_err());
-        assert!(start_value(&v, &ParamValue::Real(f64::NAN)).is_err());
+        assert!(start_value(&md, &v, &ParamValue::Real(2.5)).is_err());
+        assert!(start_value(&md, &v, &ParamValue::Real(f64::NAN)).is_err());
         v.ty = VariableType::Boolean { start: None };
         assert_eq!(
-            start_value(&v, &ParamValue::Bool(true)),
+            start_value(&md, &v, &ParamValue::Bool(true)),
             Ok(StartValue::Boolean(0, true))
         );
     }

@@ -406,7 +406,22 @@ impl Elaborator<'_> {
         let value = v
             .to_param()
             .ok_or_else(|| (format!("`{}` needs a number or a Boolean", var.name), None))?;
-        let sv = crate::fmu_import::start_value(var, &value)
+        if let Some(given) = v.dim {
+            if let Some(dim) = crate::fmu_import::unit_dimension(md, var) {
+                if dim != given {
+                    return Err((
+                        format!(
+                            "`{}` is in {}, the value given is in {}",
+                            var.name,
+                            dim.si_string(),
+                            given.si_string()
+                        ),
+                        None,
+                    ));
+                }
+            }
+        }
+        let sv = crate::fmu_import::start_value(md, var, &value)
             .map_err(|e| (format!("`{}`: {e}", var.name), None))?;
         Ok((sv, value))
     }
