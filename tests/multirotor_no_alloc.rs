@@ -1,4 +1,4 @@
-//! Rotors on one frame (`models/multirotor_ntb5.mo`): the frame's outputs, derivatives
+//! Rotors on one frame (`models/multirotor_ntb5.mo`): the frame's and a rotor's outputs, derivatives
 //! and Jacobian, evaluated for every residual and Jacobian of the system, allocate
 //! nothing (the assembly's own evaluation is checked in `components/tests/no_alloc.rs`).
 
@@ -56,21 +56,28 @@ impl BlockJacobian for Count {
     }
 }
 
-#[test]
-fn the_frame_of_five_rotors_evaluates_without_allocating() {
+/// The model with five rotors.
+fn five_rotors() -> spindle_components::System {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/multirotor_ntb5.mo");
     let ov = [("n", "5"), ("eRotor", "1e-6")].map(|(name, expr)| Override {
         name: name.to_string(),
         expr: expr.to_string(),
     });
-    let sys = load_file(&path, &ov)
+    load_file(&path, &ov)
         .unwrap_or_else(|e| panic!("{e}"))
-        .system;
-    let frame = sys.block("frame").expect("the model has a frame");
-    let x: Vec<f64> = frame.states().iter().map(|s| s.start).collect();
-    let nu: usize = frame.inputs().iter().map(|p| p.size).sum();
-    let ny: usize = frame.outputs().iter().map(|p| p.size).sum();
-    // a force at every attachment point and a moment, so that every term is exercised
+        .system
+}
+
+/// Evaluates the block `name` of `sys` (outputs, derivatives, analytic Jacobian) at its
+/// start states and inputs on every port, and asserts that nothing is allocated.
+fn assert_evaluates_without_allocating(sys: &spindle_components::System, name: &str) {
+    let block = sys
+        .block(name)
+        .unwrap_or_else(|| panic!("the model has {name}"));
+    let x: Vec<f64> = block.states().iter().map(|s| s.start).collect();
+    let nu: usize = block.inputs().iter().map(|p| p.size).sum();
+    let ny: usize = block.outputs().iter().map(|p| p.size).sum();
+    // a value on every input, so that every term is exercised
     let u: Vec<f64> = (0..nu).map(|i| 10.0 * ((i % 7) as f64 - 3.0)).collect();
     let (mut y, mut dx) = (vec![0.0; ny], vec![0.0; x.len()]);
     let mut count = Count::default();
@@ -80,11 +87,29 @@ fn the_frame_of_five_rotors_evaluates_without_allocating() {
     let before = allocations();
     for k in 0..20 {
         let t = 1e-4 * k as f64;
-        frame.outputs_eval(t, &x, &u, &mut y);
-        frame.derivatives(t, &x, &u, &mut dx);
-        assert!(frame.jacobian(t, &x, &u, &mut count), "analytic Jacobian");
+        block.outputs_eval(t, &x, &u, &mut y);
+        block.derivatives(t, &x, &u, &mut dx);
+        assert!(block.jacobian(t, &x, &u, &mut count), "analytic Jacobian");
     }
-    assert_eq!(allocations() - before, 0, "allocations during evaluation");
-    assert!(count.0 > 20 * nu, "every input enters: {} entries", count.0);
+    assert_eq!(
+        allocations() - before,
+        0,
+        "{name}: allocations during evaluation"
+    );
+    assert!(
+        count.0 > 20 * nu,
+        "{name}: every input enters: {} entries",
+        count.0
+    );
     assert!(y.iter().chain(&dx).all(|v| v.is_finite()));
+}
+
+#[test]
+fn the_frame_of_five_rotors_evaluates_without_allocating() {
+    assert_evaluates_without_allocating(&five_rotors(), "frame");
+}
+
+#[test]
+fn a_rotor_on_the_frame_evaluates_without_allocating() {
+    assert_evaluates_without_allocating(&five_rotors(), "rotor[1]");
 }

@@ -690,11 +690,8 @@ impl Block for RigidRotor6 {
         put(s.r.as_slice());
         put(s.v.as_slice());
         put(self.acceleration(u).as_slice());
-        let rows: Vec<f64> = (0..3)
-            .flat_map(|i| (0..3).map(move |j| (i, j)))
-            .map(|(i, j)| s.rot[(i, j)])
-            .collect();
-        put(&rows);
+        // row by row (nalgebra stores columns)
+        put(s.rot.transpose().as_slice());
         put(s.w.as_slice());
         put(&[s.w.dot(&s.rot.column(2))]);
         put(&[x[X_PHI]]);
