@@ -443,6 +443,36 @@ fn positions(dir: &Path, model: &str, params: &[String]) -> Vec<Vec<(f64, f64)>>
     all
 }
 
+/// `models/amb_rig.mo` run natively for the round trips (20 ms at rtol 1e-8): its four
+/// sensor positions.
+fn shipped_rig(dir: &Path) -> Vec<Vec<(f64, f64)>> {
+    let out = dir.join("amb_rig.csv");
+    let rig = fmu_common::model("models/amb_rig.mo");
+    spindle_ok(&[
+        "simulate",
+        &rig,
+        "--stop",
+        "0.02",
+        "--interval",
+        "1e-4",
+        "--rtol",
+        "1e-8",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    let native: Vec<_> = (1..=4)
+        .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
+        .collect();
+    native
+}
+
+/// `models/amb_rig.mo` exported whole as `AmbRig.fmu` into `dir`, and its native run.
+fn exported_rig_and_its_native_run(dir: &Path) -> Vec<Vec<(f64, f64)>> {
+    let rig = fmu_common::model("models/amb_rig.mo");
+    export(dir, "AmbRig", &[&rig]);
+    shipped_rig(dir)
+}
+
 fn worst_of(native: &[Vec<(f64, f64)>], other: &[Vec<(f64, f64)>]) -> f64 {
     native
         .iter()
@@ -456,30 +486,8 @@ fn rig_with_its_controller_imported_reproduces_the_native_rig_first_order_in_the
     let dir = setup("block-rig", &["AmbRigController"]);
     let native = positions(&dir, "AmbRigNative", &[]);
     // The split netlist is the shipped rig: its run equals `models/amb_rig.mo`'s.
-    let shipped = {
-        let out = dir.join("amb_rig.csv");
-        let m = fmu_common::model("models/amb_rig.mo");
-        spindle_ok(&[
-            "simulate",
-            &m,
-            "--stop",
-            "0.02",
-            "--interval",
-            "1e-4",
-            "--rtol",
-            "1e-8",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
-        (1..=4)
-            .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
-            .collect::<Vec<_>>()
-    };
-    let peak = native
-        .iter()
-        .flatten()
-        .map(|(_, x)| x.abs())
-        .fold(0.0, f64::max);
+    let shipped = shipped_rig(&dir);
+    let peak = peak_of(&native);
     assert!(peak > 1e-6, "the unbalance moves the rotor: {peak} m");
     assert!(worst_of(&native, &shipped) < 1e-4 * peak);
     // The controller rolls off at 3 kHz: a hold of 10 µs is 3 % of that period. The
@@ -505,30 +513,9 @@ fn rig_with_its_controller_imported_reproduces_the_native_rig_first_order_in_the
 #[test]
 fn exported_rig_imported_back_equals_the_native_rig_at_the_points() {
     let dir = setup("block-rig-whole", &[]);
-    let rig = fmu_common::model("models/amb_rig.mo");
-    export(&dir, "AmbRig", &[&rig]);
-    let out = dir.join("native.csv");
-    spindle_ok(&[
-        "simulate",
-        &rig,
-        "--stop",
-        "0.02",
-        "--interval",
-        "1e-4",
-        "--rtol",
-        "1e-8",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let native: Vec<_> = (1..=4)
-        .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
-        .collect();
+    let native = exported_rig_and_its_native_run(&dir);
     let imported = positions(&dir, "AmbRigWhole", &[]);
-    let peak = native
-        .iter()
-        .flatten()
-        .map(|(_, x)| x.abs())
-        .fold(0.0, f64::max);
+    let peak = peak_of(&native);
     // Its spin-speed input keeps its start value, so nothing is sampled: at the points
     // the outputs are the FMU's own integration (rtol 1e-6, the rig's tolerance).
     let worst = worst_of(&native, &imported);
@@ -562,24 +549,7 @@ fn rig_with_its_controller_imported_as_model_exchange_equals_the_native_rig() {
 #[test]
 fn exported_rig_imported_back_as_model_exchange_equals_the_native_rig() {
     let dir = setup("block-rig-whole-me", &[]);
-    let rig = fmu_common::model("models/amb_rig.mo");
-    export(&dir, "AmbRig", &[&rig]);
-    let out = dir.join("native.csv");
-    spindle_ok(&[
-        "simulate",
-        &rig,
-        "--stop",
-        "0.02",
-        "--interval",
-        "1e-4",
-        "--rtol",
-        "1e-8",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let native: Vec<_> = (1..=4)
-        .map(|k| after_events(&out, &format!("sensorPosition[{k}]")))
-        .collect();
+    let native = exported_rig_and_its_native_run(&dir);
     let imported = positions(&dir, "AmbRigWholeMe", &[]);
     let peak = peak_of(&native);
     let worst = worst_of(&native, &imported);
