@@ -56,20 +56,7 @@ fn run_x(dir: &Path, model: &str, params: &[&str]) -> Vec<(f64, f64)> {
 
 /// Largest |imported − native| at the native run's output times.
 fn max_error(native: &[(f64, f64)], imported: &[(f64, f64)]) -> f64 {
-    let mut worst: f64 = 0.0;
-    let mut compared = 0;
-    for (t, x) in native {
-        if let Some((_, y)) = imported.iter().find(|(s, _)| (s - t).abs() < 1e-9) {
-            worst = worst.max((x - y).abs());
-            compared += 1;
-        }
-    }
-    assert!(
-        compared + 1 >= native.len(),
-        "only {compared} of {} times compared",
-        native.len()
-    );
-    worst
+    fmu_common::worst_at_shared_times(native, imported, 1e-9, |x, y| (x - y).abs())
 }
 
 /// Errors at steps h and h/2: their ratio is about 2 (first order), and the error at h

@@ -189,11 +189,7 @@ fn hall_commutation_events_that_move_states_as_model_exchange_match_native() {
     let dir = scratch("me-hall");
     let path = export(&dir, "Bldc", &[&model("tests/models/bldc_commutation.mo")]);
     let fmu = Fmu::load(&path).unwrap();
-    let s = me_instance(&fmu);
-    s.enter_initialization_mode().unwrap();
-    s.exit_initialization_mode().unwrap();
-    s.new_discrete_states().unwrap();
-    s.enter_continuous_time_mode().unwrap();
+    let s = continuous_time_instance(&fmu);
     let ders: Vec<&str> = fmu
         .description
         .variables
@@ -275,6 +271,16 @@ fn me_instance(fmu: &Fmu) -> Slave {
         .instantiate_as("me", Interface::ModelExchange, false)
         .unwrap();
     s.setup_experiment(None, 0.0, None).unwrap();
+    s
+}
+
+/// A Model Exchange instance initialised and in continuous-time mode.
+fn continuous_time_instance(fmu: &Fmu) -> Slave {
+    let s = me_instance(fmu);
+    s.enter_initialization_mode().unwrap();
+    s.exit_initialization_mode().unwrap();
+    s.new_discrete_states().unwrap();
+    s.enter_continuous_time_mode().unwrap();
     s
 }
 
@@ -437,11 +443,7 @@ fn test_rig_event_indicators_follow_the_dead_zone_and_limiter() {
     let dir = scratch("me-indicators");
     let path = export(&dir, "Rig", &[&model("tests/models/fmu_test_rig.mo")]);
     let fmu = Fmu::load(&path).unwrap();
-    let s = me_instance(&fmu);
-    s.enter_initialization_mode().unwrap();
-    s.exit_initialization_mode().unwrap();
-    s.new_discrete_states().unwrap();
-    s.enter_continuous_time_mode().unwrap();
+    let s = continuous_time_instance(&fmu);
     let mut g = [0.0; 4];
     s.get_event_indicators(&mut g).unwrap();
     let want = [1.5 - 1.2, 1.5 + 1.2, 0.1 - 0.15, 0.1 + 0.15];

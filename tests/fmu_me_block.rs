@@ -88,20 +88,7 @@ fn simulate(dir: &Path, target: &str, out: &str, extra: &[&str]) -> Table {
 
 /// Largest `|a − b| / max(|b|, floor)` over the times both series share.
 fn max_relative(a: &[(f64, f64)], b: &[(f64, f64)], floor: f64) -> f64 {
-    let mut worst: f64 = 0.0;
-    let mut compared = 0;
-    for (t, x) in a {
-        if let Some((_, y)) = b.iter().find(|(s, _)| (s - t).abs() < 1e-12) {
-            worst = worst.max((x - y).abs() / y.abs().max(floor));
-            compared += 1;
-        }
-    }
-    assert!(
-        compared + 1 >= a.len(),
-        "only {compared} of {} times compared",
-        a.len()
-    );
-    worst
+    fmu_common::worst_at_shared_times(a, b, 1e-12, |x, y| (x - y).abs() / y.abs().max(floor))
 }
 
 #[test]

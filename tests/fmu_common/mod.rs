@@ -155,3 +155,27 @@ pub fn c_fmu(dir: &Path, stem: &str) -> PathBuf {
     .unwrap();
     fmu
 }
+
+/// The largest `diff(x, y)` over the times of `a` that `b` also has (within `time_tol`);
+/// asserts that all of `a`'s times but at most one were found in `b`.
+pub fn worst_at_shared_times(
+    a: &[(f64, f64)],
+    b: &[(f64, f64)],
+    time_tol: f64,
+    diff: impl Fn(f64, f64) -> f64,
+) -> f64 {
+    let mut worst: f64 = 0.0;
+    let mut compared = 0;
+    for (t, x) in a {
+        if let Some((_, y)) = b.iter().find(|(s, _)| (s - t).abs() < time_tol) {
+            worst = worst.max(diff(*x, *y));
+            compared += 1;
+        }
+    }
+    assert!(
+        compared + 1 >= a.len(),
+        "only {compared} of {} times compared",
+        a.len()
+    );
+    worst
+}
