@@ -15,8 +15,29 @@ pub fn write_atomically(
         .map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
+/// A row's time as a result table writes it. An output time `start + k·interval`
+/// computed in floating point is a few units in the last place off its decimal value
+/// (`9 × 0.001` is `0.009000000000000001`); a time within two units in the last place of
+/// its 15-significant-digit decimal is written as that decimal (`0.009`). Any other time
+/// (an event instant) keeps every digit. Python's `Result.save` applies the same rule.
+pub fn table_time(t: f64) -> f64 {
+    if !t.is_finite() || t == 0.0 {
+        return t;
+    }
+    let Ok(decimal) = format!("{t:.14e}").parse::<f64>() else {
+        return t;
+    };
+    let ulp = f64::from_bits(t.abs().to_bits() + 1) - t.abs();
+    if (decimal - t).abs() <= 2.0 * ulp {
+        decimal
+    } else {
+        t
+    }
+}
+
 /// The CSV: a header line `time,<name>,…` and one row per output time, every number in
-/// its shortest form that parses back to the same `f64` ([`Num`]).
+/// its shortest form that parses back to the same `f64` ([`Num`]), the time as
+/// [`table_time`] gives it.
 pub fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std::io::Result<()> {
     write!(w, "time")?;
     for n in &ts.names {
@@ -24,7 +45,7 @@ pub fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std:
     }
     writeln!(w)?;
     for (i, t) in ts.time.iter().enumerate() {
-        write!(w, "{}", Num(*t))?;
+        write!(w, "{}", Num(table_time(*t)))?;
         for c in &ts.columns {
             write!(w, ",{}", Num(c.get(i).copied().unwrap_or(f64::NAN)))?;
         }
@@ -37,6 +58,28 @@ pub fn write_csv(w: &mut dyn Write, ts: &spindle_components::TimeSeries) -> std:
 mod tests {
     use super::*;
     use spindle_components::TimeSeries;
+
+    #[test]
+    fn grid_times_are_written_as_their_decimal_values() {
+        assert_eq!(9.0 * 0.001, 0.009000000000000001);
+        assert_eq!(table_time(9.0 * 0.001), 0.009);
+        assert_eq!(table_time(0.1 + 0.2), 0.3);
+        assert_eq!(table_time(1.0 + 3.0 * 2.5e-7), 1.00000075);
+        // Every grid point of a long fine grid lands on its decimal.
+        for k in 0..=200_000u32 {
+            let t = f64::from(k) * 1e-5;
+            let decimal: f64 = format!("{k}e-5").parse().unwrap();
+            assert_eq!(table_time(t), decimal, "k = {k}");
+        }
+        // An event instant keeps all its digits; so do 0, tiny and huge times.
+        let event = 0.123_456_789_012_345_68;
+        assert_eq!(table_time(event), event);
+        assert_eq!(table_time(1.0 / 3.0), 1.0 / 3.0);
+        for t in [0.0, 5e-324, 1e300, f64::INFINITY] {
+            assert_eq!(table_time(t), t);
+        }
+        assert!(table_time(f64::NAN).is_nan());
+    }
 
     #[test]
     fn csv_numbers_round_trip_bit_exactly() {

@@ -44,7 +44,12 @@ fn difference(fmpy_csv: &Path, native_csv: &Path, columns: &[&str]) -> f64 {
         });
         assert!(hi > lo, "{c} is constant: a useless comparison");
         for (a, b) in frows.iter().zip(&nrows) {
-            assert_eq!(a[0], b[0], "same times");
+            // fmpy writes the floating-point k·h, Spindle the grid decimals.
+            assert_eq!(
+                spindle::result_file::table_time(a[0]),
+                spindle::result_file::table_time(b[0]),
+                "same times"
+            );
             worst = worst.max((a[fi] - b[ni]).abs() / (hi - lo));
         }
     }

@@ -268,6 +268,67 @@ fn tmm_command_lists_free_free_modes_by_both_methods() {
     assert_eq!(o.status.code(), Some(1));
 }
 
+/// The forward nutation frequency (Hz) of the Friswell rotor, free–free, at `rpm`, from
+/// the finite-element whirl eigenproblem, with the model's parameters overridden.
+fn forward_nutation_hz(overrides: &[(&str, f64)], rpm: f64) -> f64 {
+    use spindle::analysis::tmm::WhirlDirection;
+    let ov: Vec<spindle::model::Override> = overrides
+        .iter()
+        .map(|(name, x)| spindle::model::Override {
+            name: name.to_string(),
+            expr: format!("{x:e}"),
+        })
+        .collect();
+    let m = spindle::model::load_file(&model("friswell_5_9_1.mo"), &ov).unwrap();
+    let params = m.system.block("rotor").unwrap().params().clone();
+    let (_, plane) = spindle::analysis::tmm::from_flexible_rotor(&params).unwrap();
+    let (it, ip) = plane.inertias();
+    let spin = rpm / 60.0 * 2.0 * std::f64::consts::PI;
+    let rigid = spin * ip / it;
+    let modes = spindle::analysis::whirl::finite_element_whirl_modes(
+        &plane,
+        spin,
+        WhirlDirection::Forward,
+        0.5 * rigid,
+        1.5 * rigid,
+    )
+    .unwrap();
+    assert_eq!(modes.len(), 1, "one forward mode near Ω·Ip/It");
+    modes[0].omega / (2.0 * std::f64::consts::PI)
+}
+
+/// A flexible free rotor nutates below the rigid body's Ω·Ip/It, by a deficit that is
+/// the shaft's compliance to first order: stiffening the shaft tenfold (E and G both)
+/// divides the deficit by ten (to the next order's few per cent), so it is the bending
+/// coupling and nothing else. The deficit at the book's steel shaft is then the measured
+/// 1.5 %, whatever its size.
+#[test]
+fn nutation_falls_below_the_rigid_body_by_the_shaft_compliance() {
+    let rpm = 4000.0;
+    let m = spindle::model::load_file(&model("friswell_5_9_1.mo"), &[]).unwrap();
+    let params = m.system.block("rotor").unwrap().params().clone();
+    let (_, plane) = spindle::analysis::tmm::from_flexible_rotor(&params).unwrap();
+    let (it, ip) = plane.inertias();
+    let rigid = rpm / 60.0 * ip / it;
+    let deficit = |scale: f64| {
+        let f = forward_nutation_hz(&[("youngs", scale * 211e9), ("shear", scale * 81.2e9)], rpm);
+        1.0 - f / rigid
+    };
+    let (steel, stiffer, stiffest) = (deficit(1.0), deficit(10.0), deficit(100.0));
+    println!("nutation deficit: {steel:.4e} (steel), {stiffer:.4e} (×10), {stiffest:.4e} (×100)");
+    assert!(steel > 0.0 && stiffer > 0.0 && stiffest > 0.0);
+    let ratio = steel / stiffer;
+    assert!(
+        (9.0..11.0).contains(&ratio),
+        "deficit ratio {ratio} for a tenfold stiffer shaft"
+    );
+    let ratio = stiffer / stiffest;
+    assert!(
+        (9.8..10.2).contains(&ratio),
+        "deficit ratio {ratio} at ×10 → ×100"
+    );
+}
+
 /// At speed both methods run at that speed, each row holds one mode's backward and
 /// forward whirl (split about its frequency at rest, backward below, forward above), the
 /// free rotor's nutation is a row of its own at Ω·Ip/It (a free rigid body's closed
@@ -305,13 +366,15 @@ fn tmm_at_speed_pairs_rows_by_mode_and_writes_shapes_at_every_station() {
     let nutation_hz = rpm / 60.0 * ip / it;
     let [bt, bf, ft, ff] = rows[0].1;
     assert!(bt.is_nan() && bf.is_nan(), "{text}");
-    // The shaft's bending moves a flexible rotor's nutation below the rigid body's by the
-    // order of (f_nutation / f_first_bending)², about 1 % here (7.5 Hz against 76 Hz);
-    // both methods give 1.5 % below. The check is of that order: 2 %.
+    // Below the rigid body's Ω·Ip/It by the shaft's flexibility (its size is derived in
+    // `nutation_falls_below_the_rigid_body_by_the_shaft_compliance`), and the same in
+    // both methods as the finite-element eigenproblem gives it directly.
+    let direct = forward_nutation_hz(&[], rpm);
     for f in [ft, ff] {
+        assert!(f < nutation_hz, "{f} vs {nutation_hz}: {text}");
         assert!(
-            f < nutation_hz && f > 0.98 * nutation_hz,
-            "{f} vs {nutation_hz}: {text}"
+            (f - direct).abs() < 1e-3 * direct,
+            "{f} vs {direct}: {text}"
         );
     }
     for ((label, [bt, bf, ft, ff]), (_, rest)) in rows[1..].iter().zip(&at_rest) {

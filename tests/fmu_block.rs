@@ -80,12 +80,15 @@ fn assert_first_order(dir: &Path, native: &str, imported: &str, h: f64, rel: f64
 }
 
 #[test]
-#[ignore = "the table now holds the values after each communication point, whose error halves twice on halving the step (ratio 4.0 measured): the expected order is to be derived again"]
 fn round_trip_driven_mass_spring_damper_is_first_order_in_the_step() {
     let dir = setup("block-msd", &["DrivenMsd"]);
-    // The response's period is about 4.4 s: a hold of h = 4 ms on the output and on the
-    // sampled force is each off by about 2π·h/T ≈ 0.6 % of the amplitude.
-    assert_first_order(&dir, "MsdNative", "MsdImported", 4e-3, 0.03);
+    // The response's period is about 4.4 s: the force held over a step of h = 5 ms
+    // delays the response by about h/2, about 0.4 % of the amplitude (0.52 % by the
+    // exact zero-order-hold discretisation of this system). Both h and h/2 divide the
+    // 10 ms output interval, so every row is a communication point and the error is the
+    // hold of the input alone; with a step that does not divide the interval (4 ms) the
+    // coarse run's rows would add the hold of the output, and the ratio would be 4.
+    assert_first_order(&dir, "MsdNative", "MsdImported", 5e-3, 0.03);
 }
 
 #[test]

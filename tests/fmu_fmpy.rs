@@ -22,13 +22,14 @@ fn max_relative_difference(fmu_csv: &Path, native_csv: &Path, columns: &[&str]) 
     let nt = nh.iter().position(|h| h == "time").unwrap();
     let mut by_time = std::collections::HashMap::new();
     for (i, r) in nrows.iter().enumerate() {
-        by_time.insert(r[nt].to_bits(), i); // the last row at a time wins
+        // Times as the result table writes them (fmpy writes the floating-point k·h).
+        by_time.insert(spindle::result_file::table_time(r[nt]).to_bits(), i); // the last row at a time wins
     }
     let matched: Vec<(&Vec<f64>, &Vec<f64>)> = frows
         .iter()
         .map(|a| {
             let i = by_time
-                .get(&a[ft].to_bits())
+                .get(&spindle::result_file::table_time(a[ft]).to_bits())
                 .unwrap_or_else(|| panic!("native result has no row at t = {}", a[ft]));
             (a, &nrows[*i])
         })
@@ -136,13 +137,18 @@ fn deviation_on_common_times(csv: &Path, reference_csv: &Path, columns: &[&str])
     let by_time: std::collections::HashMap<u64, usize> = rrows
         .iter()
         .enumerate()
-        .map(|(i, r)| (r[col(&rh, "time")].to_bits(), i))
+        .map(|(i, r)| {
+            (
+                spindle::result_file::table_time(r[col(&rh, "time")]).to_bits(),
+                i,
+            )
+        })
         .collect();
     let pairs: Vec<(&Vec<f64>, &Vec<f64>)> = rows
         .iter()
         .filter_map(|r| {
             by_time
-                .get(&r[col(&h, "time")].to_bits())
+                .get(&spindle::result_file::table_time(r[col(&h, "time")]).to_bits())
                 .map(|&i| (r, &rrows[i]))
         })
         .collect();

@@ -304,7 +304,12 @@ fn max_relative_difference(a: &Path, b: &Path, columns: &[&str]) -> f64 {
         });
         let range = (hi - lo).max(1e-300);
         for (x, y) in ra.iter().zip(&rb) {
-            assert_eq!(x[0], y[0], "the same output times");
+            // fmpy writes the floating-point k·h, Spindle the grid decimals.
+            assert_eq!(
+                spindle::result_file::table_time(x[0]),
+                spindle::result_file::table_time(y[0]),
+                "the same output times"
+            );
             worst = worst.max((x[ia] - y[ib]).abs() / range);
         }
     }

@@ -49,8 +49,8 @@ fn jobs_and_shards_give_the_same_table() {
     // Linear bearings, no runout, a centred start: the whole response is proportional
     // to the unbalance, so G6.3 (47 µin) over G2.5 (19 µin) is 47/19 at every speed, in
     // the simulated orbit, the coil current and the steady-state orbit alike.
-    let e = one.col("eResidual");
-    let runout = one.col("runoutTIR");
+    let e = one.col("eResidual [inch]");
+    let runout = one.col("runoutTIR [inch]");
     let rows_at = |ecc: &str| -> Vec<usize> {
         (0..45)
             .filter(|&k| one.rows[k][e] == ecc && one.rows[k][runout] == "0")

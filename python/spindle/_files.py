@@ -6,6 +6,7 @@ results. `read_result` reads both back."""
 from __future__ import annotations
 
 import csv
+import math
 import os
 import struct
 from pathlib import Path
@@ -74,8 +75,19 @@ def write_csv(path, time: np.ndarray, columns: Dict[str, np.ndarray]) -> None:
     lines = [",".join(["time"] + list(columns))]
     cols = list(columns.values())
     for i, t in enumerate(time):
-        lines.append(",".join([_num(t)] + [_num(c[i]) for c in cols]))
+        lines.append(",".join([_num(_table_time(t))] + [_num(c[i]) for c in cols]))
     _atomic_write(Path(path), ("\n".join(lines) + "\n").encode())
+
+
+def _table_time(t: float) -> float:
+    """A row's time as `spindle simulate --out` writes it: an output time within two units
+    in the last place of its 15-significant-digit decimal is that decimal
+    (9 × 0.001 = 0.009000000000000001 is written 0.009); event instants keep every digit."""
+    t = float(t)
+    if t == 0.0 or not math.isfinite(t):
+        return t
+    decimal = float(f"{t:.14e}")
+    return decimal if abs(decimal - t) <= 2.0 * math.ulp(t) else t
 
 
 def _num(x: float) -> str:

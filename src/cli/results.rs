@@ -24,7 +24,7 @@ pub enum CsvUnits {
 
 /// The CSV: a header (and a units line with [`CsvUnits::Row`]) and one row per output
 /// time, every number in its shortest form that parses back to the same `f64`
-/// ([`Num`]). `unit(k)` is the unit of column `k` of `ts`.
+/// ([`Num`]), the time as [`crate::result_file::table_time`] gives it. `unit(k)` is the unit of column `k` of `ts`.
 pub fn write_csv_with_units(
     w: &mut dyn Write,
     ts: &TimeSeries,
@@ -53,7 +53,7 @@ pub fn write_csv_with_units(
         writeln!(w, "{}", row.join(","))?;
     }
     for (i, t) in ts.time.iter().enumerate() {
-        write!(w, "{}", Num(*t))?;
+        write!(w, "{}", Num(crate::result_file::table_time(*t)))?;
         for c in &ts.columns {
             write!(w, ",{}", Num(c.get(i).copied().unwrap_or(f64::NAN)))?;
         }

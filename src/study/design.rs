@@ -80,7 +80,20 @@ pub enum Sampling {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Varied {
     pub name: String,
+    /// The unit its numbers are given in (`inch`), when the study names one.
+    pub unit: Option<String>,
     pub variation: Variation,
+}
+
+impl Varied {
+    /// Its column in the results table: the name, with the unit in brackets when the
+    /// numbers are not in the model's own units (`eResidual [inch]`).
+    pub fn column(&self) -> String {
+        match &self.unit {
+            Some(u) => format!("{} [{u}]", self.name),
+            None => self.name.clone(),
+        }
+    }
 }
 
 /// One case: its id (0-based, the row order of the results table) and one level per
@@ -282,6 +295,7 @@ mod tests {
     fn levels(name: &str, xs: &[f64]) -> Varied {
         Varied {
             name: name.into(),
+            unit: None,
             variation: Variation::Levels(xs.iter().map(|&x| Level::number(x, None)).collect()),
         }
     }
@@ -289,6 +303,7 @@ mod tests {
     fn random(name: &str, d: Distribution) -> Varied {
         Varied {
             name: name.into(),
+            unit: None,
             variation: Variation::Random {
                 distribution: d,
                 unit: None,

@@ -287,6 +287,7 @@ fn varied(v: &VarySpec) -> Result<Varied, String> {
     };
     Ok(Varied {
         name: v.name.get_ref().trim().to_string(),
+        unit: unit.map(String::from),
         variation,
     })
 }

@@ -14,7 +14,7 @@ pub const RESERVED: [&str; 4] = ["case", "status", "wall_time", "error"];
 
 pub fn header(study: &Study) -> Vec<String> {
     let mut h = vec!["case".to_string()];
-    h.extend(study.varied.iter().map(|v| v.name.clone()));
+    h.extend(study.varied.iter().map(|v| v.column()));
     h.extend(study.quantities.iter().map(|q| q.name().to_string()));
     h.extend(["status", "wall_time", "error"].map(String::from));
     h
