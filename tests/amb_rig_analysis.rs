@@ -475,10 +475,31 @@ fn campbell_and_response_commands_write_csv_and_plots() {
     let c = std::fs::read_to_string(&csv).unwrap();
     assert!(c.starts_with("rpm,spin_rpm,coilCurrent[1]_amp,coilCurrent[1]_phase_deg,orbitA_major"));
     assert_eq!(c.lines().count(), 1 + 9);
-    // One plot per unit: currents (A) and orbits (m).
+    // One plot per unit: currents (A) and orbits (m), each amplitude in an SI-prefixed
+    // unit (the orbit peaks at a few µm, the current at a few hundred mA) above a phase
+    // panel, the title naming the model, the quantity and the forcing.
     let a = std::fs::read_to_string(dir.join("r_A.svg")).unwrap();
     let m = std::fs::read_to_string(dir.join("r_m.svg")).unwrap();
-    assert!(a.contains("synchronous amplitude (A)") && a.contains("coilCurrent[1]"));
-    assert!(m.contains("orbit semi-major axis (m)") && m.contains("orbitA"));
+    let largest = |column: &str| {
+        let header: Vec<&str> = c.lines().next().unwrap().split(',').collect();
+        let k = header.iter().position(|h| *h == column).unwrap();
+        c.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(k).unwrap().parse::<f64>().unwrap())
+            .fold(0.0f64, f64::max)
+    };
+    let prefix = |x: f64| spindle::quantity::si_prefix(x).1;
+    // 10,000–50,000 rpm: the orbit stays below 1 µm (nm), the current near 0.1 A (mA).
+    let (pm, pa) = (
+        prefix(largest("orbitA_major")),
+        prefix(largest("coilCurrent[1]_amp")),
+    );
+    assert_eq!((pm, pa), ("n", "m"));
+    assert!(a.contains(&format!("synchronous amplitude ({pa}A)")) && a.contains("coilCurrent[1]"));
+    assert!(m.contains(&format!("orbit semi-major axis ({pm}m)")) && m.contains("orbitA"));
+    for svg in [&a, &m] {
+        assert!(svg.contains("phase (deg)"), "a phase panel");
+        assert!(svg.contains("AmbRig: synchronous response of"), "the title");
+    }
     let _ = std::fs::remove_dir_all(dir);
 }

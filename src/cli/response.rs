@@ -207,6 +207,7 @@ pub fn run(a: ResponseArgs) -> Result<(), CliError> {
             )));
         }
     }
+    let model_name = first.name.clone();
     drop(first);
     let results = sweep
         .response(a.angle.as_deref())
@@ -250,8 +251,17 @@ pub fn run(a: ResponseArgs) -> Result<(), CliError> {
         println!("wrote {}", out.display());
     }
     if let Some(plot) = &a.plot {
-        for (path, chart) in charts(plot, &param, &unit, speeds, &q) {
-            chart.save(&path).map_err(CliError::Model)?;
+        let angle = results
+            .iter()
+            .find(|r| !r.angle_state.is_empty())
+            .map_or("(no spin)", |r| r.angle_state.as_str());
+        let forcing = Forcing {
+            model: &model_name,
+            angle,
+            overrides: &sweep.overrides,
+        };
+        for (path, stacked) in charts(plot, &param, &unit, speeds, &q, &forcing) {
+            crate::plot::save_stacked(&stacked, &path).map_err(CliError::Model)?;
             println!("wrote {}", path.display());
         }
     }
@@ -298,14 +308,24 @@ pub fn csv(param: &str, speeds: &[f64], results: &[HarmonicResult], q: &[Quantit
     s
 }
 
-/// One chart per unit (amplitudes on a log scale).
+/// What a response plot is of: the model, the spin angle whose rate the forcing
+/// follows, and the parameters set on the command line (the unbalance, when given).
+pub struct Forcing<'a> {
+    pub model: &'a str,
+    pub angle: &'a str,
+    pub overrides: &'a [crate::model::Override],
+}
+
+/// One image per unit: the amplitudes on a log scale in an SI-prefixed unit
+/// (`orbit semi-major axis (µm)`) above their phases in degrees.
 pub fn charts(
     plot: &Path,
     param: &str,
     unit: &str,
     speeds: &[f64],
     q: &[Quantity],
-) -> Vec<(PathBuf, Chart)> {
+    forcing: &Forcing<'_>,
+) -> Vec<(PathBuf, Vec<Chart>)> {
     let mut groups: BTreeMap<String, Vec<&Quantity>> = BTreeMap::new();
     for x in q {
         groups.entry(x.unit.clone()).or_default().push(x);
@@ -335,25 +355,71 @@ pub fn charts(
         } else {
             plot.to_path_buf()
         };
-        let what = if qs.iter().all(|x| x.orbit.is_some()) {
-            "orbit semi-major axis"
-        } else {
-            "synchronous amplitude"
-        };
-        let yl = if u.is_empty() {
-            what.to_string()
-        } else {
-            format!("{what} ({u})")
-        };
-        let mut c = Chart::new("Synchronous (unbalance) response", &xl, &yl)
-            .log_y()
-            .x_range(speeds[0], speeds[speeds.len() - 1])
-            .legend_at(LegendCorner::UpperRight);
-        for x in qs {
-            let points = speeds.iter().copied().zip(x.amplitude.iter().copied());
-            c = c.series(&x.name, points.collect());
-        }
-        out.push((path, c));
+        out.push((path, amplitude_and_phase(&xl, &u, speeds, &qs, forcing)));
     }
     out
+}
+
+fn amplitude_and_phase(
+    xl: &str,
+    u: &str,
+    speeds: &[f64],
+    qs: &[&Quantity],
+    forcing: &Forcing<'_>,
+) -> Vec<Chart> {
+    let what = if qs.iter().all(|x| x.orbit.is_some()) {
+        "orbit semi-major axis"
+    } else {
+        "synchronous amplitude"
+    };
+    let largest = qs
+        .iter()
+        .flat_map(|x| x.amplitude.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold(0.0f64, f64::max);
+    let prefixable = !u.is_empty() && u.chars().all(char::is_alphabetic) && u != "kg";
+    let (factor, prefix) = if prefixable {
+        super::quantity::si_prefix(largest)
+    } else {
+        (1.0, "")
+    };
+    let yl = if u.is_empty() || u == "1" {
+        what.to_string()
+    } else {
+        format!("{what} ({prefix}{u})")
+    };
+    let names: Vec<&str> = qs.iter().map(|x| x.name.as_str()).collect();
+    let mut title = format!(
+        "{}: synchronous response of {} to the unbalance (forcing at the rate of {})",
+        forcing.model,
+        names.join(", "),
+        forcing.angle
+    );
+    if !forcing.overrides.is_empty() {
+        let set: Vec<String> = forcing
+            .overrides
+            .iter()
+            .map(|o| format!("{} = {}", o.name, o.expr))
+            .collect();
+        title.push_str(&format!(", {}", set.join(", ")));
+    }
+    let range = (speeds[0], speeds[speeds.len() - 1]);
+    let mut amplitude = Chart::new(&title, xl, &yl)
+        .log_y()
+        .x_range(range.0, range.1);
+    let mut phase = Chart::new("", xl, "phase (deg)")
+        .x_range(range.0, range.1)
+        .y_range(-180.0, 180.0)
+        .legend_at(LegendCorner::LowerLeft);
+    phase.size.1 = 300;
+    for x in qs {
+        let scaled = speeds
+            .iter()
+            .copied()
+            .zip(x.amplitude.iter().map(|a| a / factor));
+        amplitude = amplitude.series(&x.name, scaled.collect());
+        let points = speeds.iter().copied().zip(x.phase_deg.iter().copied());
+        phase = phase.series(&x.name, points.collect());
+    }
+    vec![amplitude, phase]
 }

@@ -309,7 +309,8 @@ fn has_co_simulation_blocks(system: &spindle_components::System) -> bool {
 }
 
 /// Which recorded columns go into the plot: what `--vars` chose, else the model's
-/// top-level outputs when it has any (a rig has a hundred internal signals), else all.
+/// top-level outputs when it has any (a rig has a hundred internal signals), else all
+/// but the compiler's own (`$event1`, the held value of a relation).
 pub(crate) fn plotted_columns(
     names: &[String],
     outputs: &[String],
@@ -318,29 +319,32 @@ pub(crate) fn plotted_columns(
     let outs: Vec<usize> = (0..names.len())
         .filter(|&k| outputs.contains(&names[k]))
         .collect();
-    if vars_given || outs.is_empty() {
+    if vars_given {
         (0..names.len()).collect()
+    } else if outs.is_empty() {
+        (0..names.len())
+            .filter(|&k| !names[k].contains('$'))
+            .collect()
     } else {
         outs
     }
 }
 
-/// A chart title that fits: the model name and the first line of its description, cut
-/// at a word boundary.
+/// A chart title: the model name and the first sentence of its description's first
+/// line, whole (the renderer wraps it).
 pub(crate) fn title_of(name: &str, description: &str) -> String {
-    const MAX: usize = 80;
-    let first = description.lines().next().unwrap_or("").trim();
-    let mut title = if first.is_empty() {
+    let line = description.lines().next().unwrap_or("").trim();
+    // A sentence ends at a full stop followed by a capital (`fig. 3.1` does not end one).
+    let end = line
+        .match_indices(". ")
+        .find(|(i, _)| line[i + 2..].starts_with(|c: char| c.is_uppercase()))
+        .map_or(line.len(), |(i, _)| i + 1);
+    let first = &line[..end];
+    if first.is_empty() {
         name.to_string()
     } else {
         format!("{name}: {first}")
-    };
-    if title.chars().count() > MAX {
-        let cut: String = title.chars().take(MAX - 1).collect();
-        let at_word = cut.rfind(' ').filter(|&i| i > MAX / 2).unwrap_or(cut.len());
-        title = format!("{}…", &cut[..at_word]);
     }
-    title
 }
 
 /// One panel per unit, so that volts and amperes each get an axis of their own; long
@@ -416,9 +420,19 @@ pub(crate) fn name_panels(
             })
             .collect();
         let what = match descriptions.first() {
-            Some(d) if !d.is_empty() && descriptions.iter().all(|x| x == d) => d.to_string(),
+            Some(d) if !d.is_empty() && descriptions.iter().all(|x| x == d) => {
+                element_names(d).0.to_string()
+            }
             _ => "value".to_string(),
         };
+        for series in chart.series.iter_mut() {
+            let named = description_of
+                .get(&series.name)
+                .and_then(|d| element_label(&series.name, d));
+            if let Some(label) = named {
+                series.name = label;
+            }
+        }
         let prefixable = unit.chars().all(char::is_alphabetic) && unit != "kg" && !unit.is_empty();
         let largest = chart
             .series
@@ -438,8 +452,50 @@ pub(crate) fn name_panels(
                 }
             }
         }
-        chart.y.label = format!("{what} ({prefix}{unit})");
+        chart.y.label = if unit == "1" {
+            what
+        } else {
+            format!("{what} ({prefix}{unit})")
+        };
     }
+}
+
+/// A description that ends in the names of a vector's elements (two or more), `sensor position [yA,
+/// yB, zA, zB]`: the text before the list, and the names.
+fn element_names(description: &str) -> (&str, Vec<&str>) {
+    let d = description.trim_end();
+    let listed = d.strip_suffix(']').and_then(|head| {
+        head.rfind('[')
+            .map(|open| (&head[..open], &head[open + 1..]))
+    });
+    match listed {
+        Some((text, list)) if !list.is_empty() => {
+            let names: Vec<&str> = list.split(',').map(str::trim).collect();
+            // A list of two or more plain names (`[mm]` is a unit, not a list).
+            let plain = names.len() >= 2
+                && names
+                    .iter()
+                    .all(|n| !n.is_empty() && n.chars().all(|c| c.is_alphanumeric() || c == '_'));
+            if plain {
+                (text.trim_end(), names)
+            } else {
+                (d, Vec::new())
+            }
+        }
+        _ => (d, Vec::new()),
+    }
+}
+
+/// The legend entry of a vector element whose description names the elements:
+/// `sensorPosition[1] (yA)`.
+fn element_label(column: &str, description: &str) -> Option<String> {
+    let index: usize = column
+        .strip_suffix(']')
+        .and_then(|c| c.rsplit_once('['))
+        .and_then(|(_, k)| k.parse().ok())?;
+    let (_, names) = element_names(description);
+    let name = names.get(index.checked_sub(1)?)?;
+    Some(format!("{column} ({name})"))
 }
 
 /// The result CSV: to `--out` (atomically), else to standard output unless only a plot
@@ -481,6 +537,9 @@ mod tests {
         assert_eq!(plotted_columns(&names, &outputs, false), vec![2, 3]);
         assert_eq!(plotted_columns(&names, &outputs, true), vec![0, 1, 2, 3]);
         assert_eq!(plotted_columns(&names, &[], false), vec![0, 1, 2, 3]);
+        let with_event: Vec<String> = ["ball.h", "ball.$event1"].map(String::from).to_vec();
+        assert_eq!(plotted_columns(&with_event, &[], false), vec![0]);
+        assert_eq!(plotted_columns(&with_event, &[], true), vec![0, 1]);
         let ts = TimeSeries {
             names: names.clone(),
             time: vec![0.0, 1.0],
@@ -521,11 +580,49 @@ mod tests {
     }
 
     #[test]
-    fn long_descriptions_make_short_titles() {
+    fn vector_elements_take_the_names_their_description_gives() {
+        let names: Vec<String> = ["p[1]", "p[2]", "q[1]"].map(String::from).to_vec();
+        let ts = TimeSeries {
+            names: names.clone(),
+            time: vec![0.0, 1.0],
+            columns: vec![vec![0.0, 2e-6], vec![-1e-6, 1e-6], vec![0.0, 1e-6]],
+            ..Default::default()
+        };
+        let mut charts = charts_by_unit("t", &ts, &[0, 1, 2], |_| "m");
+        let d = "sensor position [yA, yB, zA, zB]";
+        let described: std::collections::HashMap<String, String> =
+            [("p[1]", d), ("p[2]", d), ("q[1]", "a gap [mm]")]
+                .map(|(n, d)| (n.to_string(), d.to_string()))
+                .into_iter()
+                .collect();
+        name_panels(&mut charts, &ts, &[0, 1], &described);
+        let legend: Vec<&str> = charts[0].series.iter().map(|s| s.name.as_str()).collect();
+        assert_eq!(legend, ["p[1] (yA)", "p[2] (yB)", "q[1]"]);
+        assert_eq!(
+            element_names(d),
+            ("sensor position", vec!["yA", "yB", "zA", "zB"])
+        );
+        assert_eq!(element_label("p[5]", d), None);
+        assert_eq!(element_label("p", d), None);
+        assert_eq!(element_names("gain [1/s]").1, Vec::<&str>::new());
+    }
+
+    #[test]
+    fn titles_take_the_first_line_of_the_description_whole() {
         assert_eq!(title_of("Lag", "a lag\nmore words"), "Lag: a lag");
         assert_eq!(title_of("Rig", "rig (fig. 3.1)"), "Rig: rig (fig. 3.1)");
-        let t = title_of("AmbRig", &"word ".repeat(60));
-        assert!(t.chars().count() <= 80 && t.ends_with('…'), "{t}");
+        let long = "word ".repeat(60);
+        assert_eq!(
+            title_of("AmbRig", &long),
+            format!("AmbRig: {}", long.trim())
+        );
         assert_eq!(title_of("M", ""), "M");
+        assert_eq!(
+            title_of(
+                "Rig",
+                "Rig (fig. 3.1): rotor on bearings. Variants by parameter."
+            ),
+            "Rig: Rig (fig. 3.1): rotor on bearings."
+        );
     }
 }

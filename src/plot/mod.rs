@@ -16,6 +16,7 @@
 //! chart.save(std::path::Path::new("campbell.svg")).unwrap();
 //! ```
 
+mod legend;
 mod pixel_text;
 mod render;
 mod thin;
@@ -138,11 +139,14 @@ pub struct Marker {
     pub color: Rgb,
 }
 
-/// Which corner of the plot the legend takes.
+/// The corner of the plot the legend prefers; it takes another, or room is made above
+/// the data, where the series pass through that one ([`legend::place`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum LegendCorner {
     UpperLeft,
     UpperRight,
+    LowerLeft,
+    LowerRight,
 }
 
 /// A line chart: a title, two axes, named series with a legend and labelled markers.

@@ -10,6 +10,7 @@ use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
 
+use super::legend::{self, LegendBox, Placement};
 use super::pixel_text::PixelText;
 use super::thin::clip_polyline;
 use super::ticks::{log_tick_label, tick_label, ticks, Ticks};
@@ -137,6 +138,29 @@ impl Frame {
         }
     }
 
+    /// The same axis with `fraction` of its span added above (room for the legend).
+    fn with_headroom(self, fraction: f64) -> Frame {
+        if fraction <= 0.0 {
+            return self;
+        }
+        let hi = self.lo + (self.hi - self.lo) * (1.0 + fraction);
+        let hi = match self.scale {
+            Scale::Linear => hi,
+            Scale::Log => hi.ceil(),
+        };
+        Frame {
+            scale: self.scale,
+            lo: self.lo,
+            hi,
+            ticks: ticks(self.scale, self.lo, hi),
+        }
+    }
+
+    /// A value's position along the axis, 0 at `lo` and 1 at `hi`.
+    fn fraction(&self, v: f64) -> Option<f64> {
+        axis_value(self.scale, v).map(|a| (a - self.lo) / (self.hi - self.lo))
+    }
+
     fn coord(&self) -> AxisCoord {
         AxisCoord {
             linear: (self.lo..self.hi).into(),
@@ -233,8 +257,10 @@ where
         });
     let x = Frame::fit(&chart.x, points.clone().map(|p| p.0), 0.0);
     let y = Frame::fit(&chart.y, points.map(|p| p.1), 0.05);
-    let mut ctx = ChartBuilder::on(area)
-        .caption(&chart.title, font(TITLE_FONT))
+    let area = titled(area, &chart.title)?;
+    let placement = legend_placement(chart, &area, &x, &y)?;
+    let y = y.with_headroom(placement.headroom);
+    let mut ctx = ChartBuilder::on(&area)
         .margin(px(12))
         .margin_right(px(28))
         .x_label_area_size(px(45))
@@ -261,7 +287,7 @@ where
     .map_err(e)?;
 
     draw_lines(&mut ctx, chart, &x, &y)?;
-    draw_markers(&mut ctx, area, chart, &x, &y)?;
+    draw_markers(&mut ctx, &area, chart, &x, &y)?;
 
     if chart.series.iter().any(|s| !s.name.is_empty()) {
         ctx.configure_series_labels()
@@ -270,14 +296,109 @@ where
             .label_font(font(LABEL_FONT))
             .margin(px(8))
             .legend_area_size(px(32))
-            .position(match chart.legend {
+            .position(match placement.corner {
                 LegendCorner::UpperLeft => SeriesLabelPosition::UpperLeft,
                 LegendCorner::UpperRight => SeriesLabelPosition::UpperRight,
+                LegendCorner::LowerLeft => SeriesLabelPosition::LowerLeft,
+                LegendCorner::LowerRight => SeriesLabelPosition::LowerRight,
             })
             .draw()
             .map_err(e)?;
     }
     Ok(())
+}
+
+/// The area below the chart's title, the title wrapped at word boundaries into as many
+/// lines as it needs (never cut).
+fn titled<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let style = font(TITLE_FONT);
+    let width = area.dim_in_pixel().0 as i64 - i64::from(px(40));
+    let fits = |text: &str| -> Result<bool, String> {
+        Ok(i64::from(
+            area.estimate_text_size(text, &TextStyle::from(style.clone()))
+                .map_err(e)?
+                .0,
+        ) <= width)
+    };
+    let mut lines: Vec<String> = Vec::new();
+    for word in title.split_whitespace() {
+        match lines.last_mut() {
+            Some(line) if fits(&format!("{line} {word}"))? => {
+                line.push(' ');
+                line.push_str(word);
+            }
+            _ => lines.push(word.to_string()),
+        }
+    }
+    // A margin above the first line, as plotters' own caption keeps.
+    let mut below = if lines.is_empty() {
+        area.clone()
+    } else {
+        area.margin(px(8), 0, 0, 0)
+    };
+    for line in &lines {
+        below = below.titled(line, style.clone()).map_err(e)?;
+    }
+    Ok(below)
+}
+
+/// Where the legend covers no data ([`legend::place`]), from the legend's estimated
+/// size in the plotting area that the layout below leaves.
+fn legend_placement<DB: DrawingBackend>(
+    chart: &Chart,
+    area: &DrawingArea<DB, Shift>,
+    x: &Frame,
+    y: &Frame,
+) -> Result<Placement, String>
+where
+    DB::ErrorType: 'static,
+{
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| x.to_string();
+    let named: Vec<&str> = chart
+        .series
+        .iter()
+        .map(|s| s.name.as_str())
+        .filter(|n| !n.is_empty())
+        .collect();
+    let (w, h) = area.dim_in_pixel();
+    // The plotting area: the panel less the label areas and margins of `draw_panel`.
+    let plot_w = f64::from(w as i32 - px(75) - px(12) - px(28)).max(1.0);
+    let plot_h = f64::from(h as i32 - px(45) - 2 * px(12)).max(1.0);
+    let label = font(LABEL_FONT);
+    let mut text_w = 0;
+    for n in &named {
+        text_w = text_w.max(
+            area.estimate_text_size(n, &TextStyle::from(label.clone()))
+                .map_err(e)?
+                .0 as i32,
+        );
+    }
+    let legend = LegendBox {
+        width: f64::from(text_w + px(32) + 2 * px(8)) / plot_w,
+        height: f64::from(named.len() as i32 * px(LABEL_FONT + 4) + 2 * px(8)) / plot_h,
+        margin: f64::from(px(8)) / plot_w.min(plot_h),
+    };
+    let in_plot = |&(px, py): &(f64, f64)| Some((x.fraction(px)?, y.fraction(py)?));
+    let mut lines: Vec<Vec<Option<(f64, f64)>>> = chart
+        .series
+        .iter()
+        .map(|s| s.points.iter().map(in_plot).collect())
+        .collect();
+    lines.extend(chart.markers.iter().map(|m| vec![in_plot(&m.at)]));
+    if named.is_empty() {
+        return Ok(Placement {
+            corner: chart.legend,
+            headroom: 0.0,
+        });
+    }
+    Ok(legend::place(&lines, legend, chart.legend))
 }
 
 /// The chart's coordinate system in plotters.
