@@ -13,6 +13,7 @@ pub mod plot;
 pub mod quantity;
 pub mod report;
 pub mod result_file;
+pub mod ssp;
 pub mod study;
 pub mod variable_selection;
 pub mod xcheck;

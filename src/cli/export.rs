@@ -21,15 +21,25 @@ it, the newer of the two (this machine's glibc, with debug line tables).\n\n\
 Examples:\n  spindle export models/amb_rig.mo -o amb_rig.fmu\n  \
 spindle export models/mass_spring_damper.mo -o msd.fmu -p m=2 --interface inputs,outputs\n  \
 spindle export --block Sensors.EddyCurrent -o sensor.fmu\n  \
-spindle export models/mass_spring_damper.mo --fmi 3 -o msd3.fmu"
+spindle export models/mass_spring_damper.mo --fmi 3 -o msd3.fmu\n  \
+spindle export --ssp system.ssp netlist_of_fmus.mo"
 )]
 pub struct ExportArgs {
     /// Model file (.mo); not with --block.
     #[arg(required_unless_present_any = ["block", "builtin_test_model"], conflicts_with = "block")]
     pub file: Option<PathBuf>,
     /// The FMU to write (`NAME.fmu`; NAME, made a C identifier, is the modelIdentifier).
-    #[arg(short = 'o', long = "out", value_name = "NAME.fmu")]
-    pub out: PathBuf,
+    #[arg(
+        short = 'o',
+        long = "out",
+        value_name = "NAME.fmu",
+        required_unless_present = "ssp"
+    )]
+    pub out: Option<PathBuf>,
+    /// Instead of an FMU, write the model — a netlist of FMU blocks — as an SSP 1.0
+    /// package: the system structure, the FMUs it uses and a parameter set.
+    #[arg(long, value_name = "OUT.ssp", conflicts_with_all = ["out", "block", "builtin_test_model", "interface", "check", "fmi"])]
+    pub ssp: Option<PathBuf>,
     /// Override a parameter before export, e.g. `-p rotor.m=20*lb`. Repeatable.
     #[arg(short = 'p', long = "param", value_name = "NAME=VALUE")]
     pub params: Vec<String>,
@@ -63,6 +73,14 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| Override::parse(s).map_err(|e| CliError::Usage(format!("-p: {e}"))))
         .collect::<Result<Vec<_>, _>>()?;
+    if let Some(ssp) = &a.ssp {
+        let file = a
+            .file
+            .as_deref()
+            .expect("clap requires FILE without --block");
+        return export_ssp(file, ssp, &overrides, t_start);
+    }
+    let out = a.out.clone().expect("clap requires -o without --ssp");
     let source = if a.builtin_test_model {
         Source::BuiltinOscillator
     } else if let Some(class) = &a.block {
@@ -75,12 +93,12 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
             "--check reads FMI 2.0 FMUs only; check an FMI 3.0 export with fmpy (fmpy.validate_fmu)".into(),
         ));
     }
-    if a.out.extension().and_then(|e| e.to_str()) == Some("fmu") {
-        super::output::prepare_file("-o", &a.out)?;
+    if out.extension().and_then(|e| e.to_str()) == Some("fmu") {
+        super::output::prepare_file("-o", &out)?;
     }
     let request = Request {
         source,
-        out: a.out.clone(),
+        out: out.clone(),
         overrides,
         interface: a.interface.clone(),
         fmi: a.fmi,
@@ -111,8 +129,38 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
         t_start.elapsed().as_secs_f64()
     );
     if a.check {
-        check_exported(&a.out)?;
+        check_exported(&out)?;
     }
+    Ok(())
+}
+
+/// `--ssp`: a netlist of FMU blocks as an SSP package.
+fn export_ssp(
+    model: &Path,
+    out: &Path,
+    overrides: &[Override],
+    t_start: Instant,
+) -> Result<(), CliError> {
+    super::output::prepare_file("--ssp", out)?;
+    let done = crate::ssp::export(model, out, overrides).map_err(|e| match e {
+        crate::ssp::ExportError::Model(d) => CliError::from(d),
+        crate::ssp::ExportError::Refused(m) => {
+            CliError::Model(format!("error: {}: {m}", model.display()))
+        }
+        crate::ssp::ExportError::Failed(m) => CliError::Model(format!("error: {m}")),
+    })?;
+    for n in &done.notes {
+        eprintln!("note: {n}");
+    }
+    eprintln!(
+        "wrote {} (SSP 1.0; {} components, {} FMUs, {} connections, {} parameter values) in {:.2} s",
+        done.path.display(),
+        done.components,
+        done.fmus,
+        done.connections,
+        done.parameters,
+        t_start.elapsed().as_secs_f64()
+    );
     Ok(())
 }
 

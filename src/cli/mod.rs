@@ -24,6 +24,7 @@ pub mod rotor;
 pub mod sensitivity;
 pub mod simulate;
 pub mod simulate_fmu;
+pub mod ssp;
 pub mod sweep;
 pub mod tmm;
 pub mod xcheck;
@@ -72,6 +73,8 @@ pub enum Command {
     Sensitivity(sensitivity::SensitivityArgs),
     /// Run a folder of FMUs laid out as the FMI cross-check expects; judge each against its reference.
     Xcheck(xcheck::XcheckArgs),
+    /// Inspect an SSP package (System Structure and Parameterization).
+    Ssp(ssp::SspArgs),
     /// The host process of an isolated FMU (started by Spindle itself).
     #[command(name = "fmu-host", hide = true)]
     FmuHost(fmu_host::FmuHostArgs),
@@ -146,6 +149,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Response(a) => response::run(a),
         Command::Export(a) => export::run(a),
         Command::Fmu(a) => fmu::run(a),
+        Command::Ssp(a) => ssp::run(a),
         Command::Sweep(a) => sweep::run(a),
         Command::Rotor(a) => rotor::run(a),
         Command::Cost(a) => cost::run(a),

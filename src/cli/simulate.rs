@@ -16,10 +16,11 @@ pub use crate::variable_selection::{glob_match, select_variables, split_name_lis
 #[derive(clap::Args, Debug)]
 #[command(
     about = "Simulate a model and write its results as CSV (and optionally a plot)",
-    after_help = "Examples:\n  spindle simulate models/first_order.mo --out result.csv --plot result.svg\n  spindle simulate models/mass_spring_damper.mo -p mass.m=2*lb --vars 'mass.*' --stop 5\n  spindle simulate controller.fmu --step 1e-3 --input in.csv -p k=2 --out result.csv\n  spindle simulate bouncing_ball.fmu --interface me --rtol 1e-8 --out result.csv"
+    after_help = "Examples:\n  spindle simulate models/first_order.mo --out result.csv --plot result.svg\n  spindle simulate models/mass_spring_damper.mo -p mass.m=2*lb --vars 'mass.*' --stop 5\n  spindle simulate controller.fmu --step 1e-3 --input in.csv -p k=2 --out result.csv\n  spindle simulate bouncing_ball.fmu --interface me --rtol 1e-8 --out result.csv\n  spindle simulate system.ssp --stop 2 --interval 1e-3 --out result.csv"
 )]
 pub struct SimulateArgs {
-    /// Model file (.mo), or an FMI 2.0 FMU (.fmu) to run on its own.
+    /// Model file (.mo), an FMI 2.0 or 3.0 FMU (.fmu) to run on its own, or an SSP
+    /// package (.ssp, or a bare .ssd next to its resources) run as a netlist of FMU blocks.
     pub file: PathBuf,
     /// Stop time in seconds (default: the model's experiment StopTime, else 1).
     #[arg(long, value_name = "T")]
@@ -133,7 +134,18 @@ pub fn run(a: SimulateArgs) -> Result<(), CliError> {
             a.file.display()
         )));
     }
-    let model = load_file(&a.file, &overrides)?;
+    let model = if crate::ssp::is_ssp(&a.file) {
+        let run = crate::ssp::RunSettings {
+            start: a.start,
+            stop: a.stop,
+            step: a.interval,
+        };
+        crate::ssp::load(&a.file, run, &overrides)
+            .map_err(super::ssp::load_error)?
+            .0
+    } else {
+        load_file(&a.file, &overrides)?
+    };
     let exp = &model.experiment;
     let start = a.start.unwrap_or(exp.start);
     let stop = a.stop.unwrap_or(exp.stop);

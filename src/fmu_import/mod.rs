@@ -16,7 +16,7 @@ pub mod me;
 pub mod me_block;
 mod ports;
 
-pub use ports::{start_value, unit_dimension};
+pub use ports::{fmu_unit_from_si, si_from_fmu_unit, start_value, unit_dimension};
 
 use spindle_components::TimeSeries;
 use spindle_fmi::description::{Causality, ScalarVariable, Variability, VariableType};

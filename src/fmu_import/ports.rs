@@ -77,6 +77,19 @@ pub fn unit_dimension(md: &ModelDescription, v: &ScalarVariable) -> Option<Dimen
     }
 }
 
+/// The SI value of `raw`, a value of a Real variable in its own unit (its definition's
+/// factor and offset; no unit or an unknown one: unchanged).
+pub fn si_from_fmu_unit(md: &ModelDescription, v: &ScalarVariable, raw: f64) -> f64 {
+    let scale = port_unit(md, v).map_or(IDENTITY, |(_, scale)| scale);
+    scale.factor * raw + scale.offset
+}
+
+/// The value in a Real variable's own unit of the SI value `si`.
+pub fn fmu_unit_from_si(md: &ModelDescription, v: &ScalarVariable, si: f64) -> f64 {
+    let scale = port_unit(md, v).map_or(IDENTITY, |(_, scale)| scale);
+    (si - scale.offset) / scale.factor
+}
+
 pub(super) fn dimension_of(def: &UnitDefinition) -> Result<Dimension, String> {
     // FMI orders the base units kg, m, s, A, K, mol, cd, rad; a radian is dimensionless.
     let [kg, m, s, a, k, mol, cd, _rad] = def.base;

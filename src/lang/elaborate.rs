@@ -86,6 +86,8 @@ pub struct FlatBlock {
     pub span: Span,
     /// Where each explicitly given parameter value was written.
     pub param_spans: BTreeMap<String, Span>,
+    /// The FMU file of an FMU block (`Fmi.CoSimulation`, `Fmi.ModelExchange`).
+    pub fmu: Option<std::path::PathBuf>,
 }
 
 /// A top-level input or output.
@@ -1183,6 +1185,7 @@ impl Elaborator<'_> {
                     states: block.states().to_vec(),
                     span: c.name.span,
                     param_spans: self.tags[tag.0 as usize].params.clone(),
+                    fmu: None,
                 });
             }
         }

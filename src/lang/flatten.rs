@@ -326,6 +326,7 @@ impl Elaborator<'_> {
             states: interface.states.clone(),
             span: def.name.span,
             param_spans: BTreeMap::new(),
+            fmu: None,
         });
         for l in links {
             let own = PortRef::new(name, &l.port);

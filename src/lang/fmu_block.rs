@@ -175,6 +175,7 @@ impl Elaborator<'_> {
             states,
             span: c.name.span,
             param_spans: BTreeMap::new(),
+            fmu: Some(path.to_path_buf()),
         });
         Some(name.to_string())
     }
