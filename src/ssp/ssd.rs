@@ -167,25 +167,18 @@ pub fn read(package: &Package) -> Result<Ssd, SspError> {
         return Err(root.error("the description has no ssd:System"));
     };
     let mut system = read_system(package, system_el)?;
-    let ssd = Ssd {
+    // values in a unit their parameter set does not define may be in the description's
+    system.bindings = to_si(std::mem::take(&mut system.bindings), &units);
+    for c in &mut system.components {
+        c.bindings = to_si(std::mem::take(&mut c.bindings), &units);
+    }
+    Ok(Ssd {
         name: root.required("name")?.to_string(),
         version: root.attr("version").unwrap_or("1.0").to_string(),
-        system: System {
-            bindings: Vec::new(),
-            ..system.clone()
-        },
+        system,
         units,
         experiment,
-    };
-    // parameter values given in a unit are converted with the description's units too
-    let bindings = std::mem::take(&mut system.bindings);
-    let mut ssd = ssd;
-    ssd.system.bindings = to_si(bindings, &ssd.units);
-    for c in &mut ssd.system.components {
-        let own = std::mem::take(&mut c.bindings);
-        c.bindings = to_si(own, &ssd.units);
-    }
-    Ok(ssd)
+    })
 }
 
 fn read_system(package: &Package, s: &Element) -> Result<System, SspError> {
@@ -299,6 +292,11 @@ fn read_connectors(list: &Element) -> Result<Vec<Connector>, SspError> {
         let mut unit = None;
         for t in &c.children {
             match (t.ns, t.name.as_str()) {
+                (Ns::Ssc, _) if t.child(Ns::Ssc, "Dimension").is_some() => {
+                    return Err(t.error(format!(
+                        "connector `{name}`: array connectors (ssc:Dimension) are not supported"
+                    )))
+                }
                 (Ns::Ssc, "Real" | "Float64" | "Float32") => {
                     ty = Some(SignalType::Real);
                     unit = t.attr("unit").map(String::from);
