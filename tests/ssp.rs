@@ -241,6 +241,19 @@ fn ssp_2_0_and_a_bare_ssd_run_like_the_exported_package() {
     let reference = std::fs::read(run(&dir, &dir.join("chain.ssp"), "exported.csv")).unwrap();
     let v2 = package(&dir, "chain2.ssp", SSD_2_0, &[]);
     assert_eq!(std::fs::read(run(&dir, &v2, "v2.csv")).unwrap(), reference);
+    // the gain given as 6 in a unit of one half (exact in binary), defined by the parameter set
+    let halves = SSD_2_0
+        .replace(
+            "<v:Float64 value=\"3\"/>",
+            "<v:Float64 value=\"6\" unit=\"half\"/>",
+        )
+        .replace(
+            "</v:Parameters>\n",
+            "</v:Parameters>\n                <v:Units><c:Unit name=\"half\"><c:BaseUnit factor=\"0.5\"/></c:Unit></v:Units>\n",
+        );
+    assert!(halves.contains("<v:Units>") && halves.contains("unit=\"half\""));
+    let converted = package(&dir, "halves.ssp", &halves, &[]);
+    assert_eq!(std::fs::read(run(&dir, &converted, "halves.csv")).unwrap(), reference);
     // the exported package unpacked: its SystemStructure.ssd next to resources/
     let bare = dir.join("bare");
     spindle_fmi::archive::unpack(&dir.join("chain.ssp"), &bare).unwrap();

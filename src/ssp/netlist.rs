@@ -231,8 +231,9 @@ fn component_lines(
     Ok(())
 }
 
-/// A parameter's value as a modifier: Real in SI (a value without a unit, or in the FMU
-/// variable's own unit, is in that unit and converted with its definition).
+/// A parameter's value as a modifier: Real in SI (a value converted from a unit the
+/// package defines is already; one without a unit, or in the FMU variable's own unit
+/// undefined in the package, is in the variable's unit and converted with its definition).
 fn modifier_value(md: &ModelDescription, p: &Parameter) -> Result<String, SspError> {
     match &p.value {
         ParamValue::Integer(i) => Ok(i.to_string()),
@@ -248,6 +249,9 @@ fn modifier_value(md: &ModelDescription, p: &Parameter) -> Result<String, SspErr
                 VariableType::Real { unit, .. } => unit.clone(),
                 _ => None,
             });
+            if p.si {
+                return Ok(Num(*x).to_string());
+            }
             match (&p.unit, var) {
                 (Some(u), _) if own_unit.as_deref() != Some(u.as_str()) => {
                     Err(p.loc.error(format!(

@@ -20,6 +20,8 @@ pub struct Parameter {
     pub name: String,
     pub value: ParamValue,
     pub unit: Option<String>,
+    /// The value has been converted to SI from the unit it was given in.
+    pub si: bool,
     pub loc: Loc,
 }
 
@@ -132,6 +134,7 @@ fn read_parameter(p: &Element) -> Result<Parameter, SspError> {
         name,
         value,
         unit: v.attr("unit").map(String::from),
+        si: false,
         loc: v.loc.clone(),
     })
 }

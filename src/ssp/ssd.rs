@@ -419,6 +419,7 @@ fn to_si(params: Vec<Parameter>, units: &[Unit]) -> Vec<Parameter> {
                 if let Some(d) = units.iter().find(|d| &d.name == u) {
                     p.value = ParamValue::Real(d.factor * x + d.offset);
                     p.unit = None;
+                    p.si = true;
                 }
             }
             p
