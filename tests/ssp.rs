@@ -129,7 +129,7 @@ fn fmpy_runs_the_exported_package_like_spindle() {
     // fmpy steps Jacobi like Spindle's master, from zero inputs (the chain's outputs are
     // zero at t = 0 too): the same numbers, except that its clock adds the step up
     // (t += h) where Spindle's is t0 + k·h, so the sine is taken at times a few ulp
-    // apart — differences of the order of 1e-16 times the values, far below 1e-12.
+    // apart: 1.3e-14 at most measured (gain.y), far below 1e-12.
     for name in ["src.y", "gain.y", "acc.y", "y"] {
         let a = column(&ours, name);
         let b = column(&theirs, name);
@@ -253,7 +253,10 @@ fn ssp_2_0_and_a_bare_ssd_run_like_the_exported_package() {
         );
     assert!(halves.contains("<v:Units>") && halves.contains("unit=\"half\""));
     let converted = package(&dir, "halves.ssp", &halves, &[]);
-    assert_eq!(std::fs::read(run(&dir, &converted, "halves.csv")).unwrap(), reference);
+    assert_eq!(
+        std::fs::read(run(&dir, &converted, "halves.csv")).unwrap(),
+        reference
+    );
     // the exported package unpacked: its SystemStructure.ssd next to resources/
     let bare = dir.join("bare");
     spindle_fmi::archive::unpack(&dir.join("chain.ssp"), &bare).unwrap();
