@@ -107,9 +107,10 @@ fn main() {
             assert!(sum.is_finite());
         };
         let via_fmu = best(3, drive);
-        // SAFETY of set_var: single-threaded benchmark, nothing else reads the environment.
+        // SAFETY: single-threaded benchmark, nothing else reads the environment meanwhile.
         unsafe { std::env::set_var("SPINDLE_FMU_EXACT_STEPS", "1") };
         let exact = best(1, drive);
+        // SAFETY: as above.
         unsafe { std::env::remove_var("SPINDLE_FMU_EXACT_STEPS") };
         let n = ((stop - t0) / dt).round();
         println!(

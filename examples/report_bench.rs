@@ -16,8 +16,9 @@ use spindle::model::load_file;
 use spindle::report::{html, ModelSummary};
 
 fn cpu_seconds() -> f64 {
-    // SAFETY: getrusage writes into the struct it is given.
+    // SAFETY: `rusage` is plain integers, for which all-zero bytes are a valid value.
     let mut u: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: getrusage writes into the struct it is given, nothing else.
     unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut u) };
     let t = |v: libc::timeval| v.tv_sec as f64 + v.tv_usec as f64 * 1e-6;
     t(u.ru_utime) + t(u.ru_stime)

@@ -268,3 +268,138 @@ fn a_model_parameter_set_before_initialisation_equals_the_override() {
     assert!(worst <= 1e-12, "largest difference {worst:e}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The handles the importer holds are looked up in the runtime's registry, never
+/// followed: a freed, foreign or garbage component is refused with fmi2Error, a second
+/// free is harmless, and an FMU state is usable only through the instance that made it.
+#[test]
+fn stale_foreign_and_garbage_handles_are_refused() {
+    use spindle_fmi::types::{fmi2CoSimulation, fmi2FMUstate};
+    let dir = scratch("runtime-handles");
+    let fmu = export(&dir, "osc", &["--builtin-test-model"]);
+    let f = Fmu::open(&fmu, &dir.join("osc")).unwrap();
+    let lib = f.library().expect("an FMI 2.0 binary");
+    let name = std::ffi::CString::new("raw").unwrap();
+    let guid = std::ffi::CString::new(f.description.guid.clone()).unwrap();
+    let uri = std::ffi::CString::new(f.resource_uri()).unwrap();
+    let cb = spindle_fmi::types::fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let instantiate = || {
+        // SAFETY: valid strings and callbacks.
+        let c = unsafe {
+            (lib.fmi2Instantiate)(
+                name.as_ptr(),
+                fmi2CoSimulation,
+                guid.as_ptr(),
+                uri.as_ptr(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null());
+        c
+    };
+    let mut on_stack = 0u64;
+    let foreign = (&mut on_stack as *mut u64).cast::<std::ffi::c_void>();
+    let garbage = 0xdead_beef_usize as *mut std::ffi::c_void;
+    // SAFETY: the calls the test is about: handles that are not live instances, which
+    // the runtime must refuse without reading through them.
+    unsafe {
+        let freed = instantiate();
+        assert_eq!((lib.fmi2Reset)(freed), fmi2Status::fmi2OK);
+        (lib.fmi2FreeInstance)(freed);
+        let live = instantiate();
+        for c in [freed, foreign, garbage, std::ptr::null_mut()] {
+            assert_eq!((lib.fmi2Reset)(c), fmi2Status::fmi2Error, "{c:p}");
+            assert_eq!(
+                (lib.cs.as_ref().unwrap().fmi2DoStep)(c, 0.0, 0.1, 1),
+                fmi2Status::fmi2Error,
+                "{c:p}"
+            );
+            (lib.fmi2FreeInstance)(c);
+        }
+        assert_eq!(on_stack, 0, "nothing was written through a foreign handle");
+        assert_eq!(
+            (lib.fmi2Reset)(live),
+            fmi2Status::fmi2OK,
+            "a live instance is unaffected by the refused calls"
+        );
+        (lib.fmi2FreeInstance)(live);
+    }
+
+    let a = f.instantiate("a", false).unwrap();
+    let b = f.instantiate("b", false).unwrap();
+    for s in [&a, &b] {
+        s.setup_experiment(None, 0.0, None).unwrap();
+        s.enter_initialization_mode().unwrap();
+        s.exit_initialization_mode().unwrap();
+    }
+    a.do_step(0.0, 0.1).unwrap();
+    let mut st: fmi2FMUstate = std::ptr::null_mut();
+    // SAFETY: live instances and out-pointers; the states passed are the test's subject.
+    unsafe {
+        assert_eq!(
+            (lib.fmi2GetFMUstate)(a.component(), &mut st),
+            fmi2Status::fmi2OK
+        );
+        assert!(!st.is_null());
+        let mut n = 0usize;
+        assert_eq!(
+            (lib.fmi2SetFMUstate)(b.component(), st),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(
+            (lib.fmi2SerializedFMUstateSize)(b.component(), st, &mut n),
+            fmi2Status::fmi2Error
+        );
+        let mut copy = st;
+        assert_eq!(
+            (lib.fmi2FreeFMUstate)(b.component(), &mut copy),
+            fmi2Status::fmi2Error
+        );
+        assert_eq!(copy, st, "a refused free leaves the handle alone");
+        assert!(b
+            .take_log()
+            .iter()
+            .any(|m| m.message.contains("was not made by this instance")));
+        assert_eq!((lib.fmi2SetFMUstate)(a.component(), st), fmi2Status::fmi2OK);
+        let stale = st;
+        assert_eq!(
+            (lib.fmi2FreeFMUstate)(a.component(), &mut st),
+            fmi2Status::fmi2OK
+        );
+        assert!(st.is_null());
+        assert_eq!(
+            (lib.fmi2SetFMUstate)(a.component(), stale),
+            fmi2Status::fmi2Error,
+            "a freed state"
+        );
+        let mut again = stale;
+        assert_eq!(
+            (lib.fmi2FreeFMUstate)(a.component(), &mut again),
+            fmi2Status::fmi2Error,
+            "a second free of a state"
+        );
+    }
+
+    // Serialized states: the runtime's own bytes move between instances; cut, padded
+    // or foreign bytes are refused with a reason.
+    let blob = a.serialize_state().unwrap();
+    let garbage_bytes: Vec<u8> = (0..blob.len()).map(|i| (i * 37 % 251) as u8).collect();
+    for (bytes, why) in [
+        (&blob[..blob.len() - 1], "truncated or padded"),
+        (&blob[..10], "too few"),
+        (&garbage_bytes[..], "not a serialized FMU state"),
+    ] {
+        let e = b.restore_serialized(bytes).unwrap_err();
+        assert!(e.to_string().contains(why), "{why}: {e}");
+    }
+    b.restore_serialized(&blob).unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
+}

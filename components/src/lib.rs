@@ -42,6 +42,10 @@
 //!   records a sample just before and just after every event.
 //! - Algebraic loops are torn, never rejected; see the CONTRACT in [`assembly`].
 
+// No unsafe code here: the workspace's unsafe code is where it talks to C (FMI,
+// signals), in spindle-fmi and the root crate.
+#![forbid(unsafe_code)]
+
 pub mod assembly;
 pub mod block;
 pub(crate) mod body;

@@ -10,6 +10,8 @@ use spindle_solver::{DaeSystem, JacobianSink};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+// SAFETY: every request is passed on unchanged to the system allocator (only counted on
+// the way), so this allocator keeps the system allocator's guarantees.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
         ALLOCS.fetch_add(1, Ordering::Relaxed);

@@ -29,6 +29,10 @@
 //! - `init`: the initialisation (initial equations, `fixed` starts) solved once per
 //!   instance.
 
+// No unsafe code here: the workspace's unsafe code is where it talks to C (FMI,
+// signals), in spindle-fmi and the root crate.
+#![forbid(unsafe_code)]
+
 pub mod flat;
 
 mod causalize;

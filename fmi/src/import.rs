@@ -16,7 +16,7 @@
 use std::collections::{HashMap, VecDeque};
 use std::ffi::{CStr, CString};
 use std::fmt;
-use std::os::raw::{c_char, c_void};
+use std::os::raw::{c_char, c_int, c_void};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -462,59 +462,86 @@ impl LogSink {
     }
 }
 
-/// The message of a printf-style logger call whose only conversion is one `%s`: that
-/// argument substituted (and `%%` unescaped); anything else is shown as the format
-/// itself, which is always safe to read.
-fn expand_message(format: &str, arg1: impl FnOnce() -> String) -> String {
-    let mut conversions = Vec::new();
-    let bytes = format.as_bytes();
-    let mut i = 0;
-    while i < bytes.len() {
-        if bytes[i] == b'%' {
-            if bytes.get(i + 1) == Some(&b'%') {
-                i += 2;
-                continue;
-            }
-            conversions.push(i);
-        }
-        i += 1;
+/// What an FMI 2.0 instance's `componentEnvironment` points to: the C logger
+/// (`logger_shim.c`) reads `deliver` (its first field, the only one C knows) and hands
+/// it each formatted message; `sink` is where [`deliver_log`] puts it.
+#[repr(C)]
+pub(crate) struct LogEnv {
+    deliver: DeliverFn,
+    sink: Arc<LogSink>,
+}
+
+/// The fixed-arity receiver of a message the C logger has formatted.
+type DeliverFn = unsafe extern "C" fn(
+    env: *const LogEnv,
+    instance: fmi2String,
+    status: c_int,
+    category: fmi2String,
+    message: fmi2String,
+    truncated: c_int,
+);
+
+extern "C" {
+    /// The `fmi2CallbackLogger` handed to FMUs, defined in C (`src/logger_shim.c`)
+    /// because it is variadic: it formats `message` and its arguments with `vsnprintf`
+    /// and calls the environment's `deliver` with the text.
+    fn spindle_fmi2_logger(
+        env: fmi2ComponentEnvironment,
+        instance: fmi2String,
+        status: fmi2Status,
+        category: fmi2String,
+        message: fmi2String,
+        ...
+    );
+    /// The longest message the C logger delivers, its terminating NUL included.
+    fn spindle_fmi_log_max() -> usize;
+}
+
+impl LogEnv {
+    fn new(sink: Arc<LogSink>) -> Box<Self> {
+        Box::new(LogEnv {
+            deliver: deliver_log,
+            sink,
+        })
     }
-    match conversions.as_slice() {
-        [p] if bytes.get(p + 1) == Some(&b's') => {
-            let s = arg1();
-            format!("{}{}{}", &format[..*p], s, &format[p + 2..]).replace("%%", "%")
-        }
-        [] => format.replace("%%", "%"),
-        _ => format.to_string(),
+    /// The `componentEnvironment` to hand the FMU with [`fmi2_logger`].
+    fn as_environment(&self) -> fmi2ComponentEnvironment {
+        self as *const LogEnv as *mut c_void
     }
 }
 
-/// The logger handed to the FMU. Defining a C-variadic function needs a nightly
-/// compiler, so this is a fixed-arity function receiving the format and its first
-/// argument: on the x86-64 and AArch64 Linux ABIs the first pointer-sized variadic
-/// argument travels exactly like a fixed one. It is read only when the format's one
-/// conversion is `%s` ([`expand_message`]). No panic leaves this function.
-unsafe extern "C" fn logger_shim(
-    env: fmi2ComponentEnvironment,
+/// The logger to put into `fmi2CallbackFunctions`, with a [`LogEnv`] as environment.
+fn fmi2_logger() -> fmi2CallbackLogger {
+    Some(spindle_fmi2_logger)
+}
+
+/// Receives a message the C logger formatted (NULL when the FMU passed a NULL message,
+/// which is kept as an empty one). No panic leaves this function.
+unsafe extern "C" fn deliver_log(
+    env: *const LogEnv,
     instance: fmi2String,
-    status: std::os::raw::c_int,
+    status: c_int,
     category: fmi2String,
-    format: fmi2String,
-    arg1: *const c_char,
+    message: fmi2String,
+    truncated: c_int,
 ) {
     if env.is_null() {
         return;
     }
     let _ = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-        let fmt = cstr(format);
-        let message = expand_message(&fmt, || cstr(arg1));
-        // SAFETY: `env` is the `Arc<LogSink>` pointer installed by `instantiate`, alive
-        // for as long as the instance.
-        let sink = unsafe { &*(env as *const LogSink) };
-        sink.push(LogMessage {
+        // SAFETY: `env` is the `LogEnv` installed by `instantiate_as`, owned by the
+        // instance and alive until after `fmi2FreeInstance` returns.
+        let env = unsafe { &*env };
+        let mut message = cstr(message);
+        if truncated != 0 {
+            // SAFETY: a constant of the C logger, no argument.
+            let max = unsafe { spindle_fmi_log_max() };
+            message.push_str(&format!(" … (message cut at {} bytes)", max - 1));
+        }
+        env.sink.push(LogMessage {
             instance: cstr(instance),
             // Taken as a plain int: an out-of-range status from a faulty FMU must not
-            // become an invalid Rust enum.
+            // become an invalid status.
             status: fmi2Status::from_c(status).unwrap_or(fmi2Status::fmi2Error),
             category: cstr(category),
             message,
@@ -932,34 +959,13 @@ impl Fmu {
                 });
             }
         };
-        let env = Arc::as_ptr(&log) as *mut c_void;
-        // SAFETY: the shim's fixed arguments match the logger's fixed ones; see above.
-        let logger = unsafe {
-            std::mem::transmute::<
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    std::os::raw::c_int,
-                    fmi2String,
-                    fmi2String,
-                    *const c_char,
-                ),
-                unsafe extern "C" fn(
-                    fmi2ComponentEnvironment,
-                    fmi2String,
-                    fmi2Status,
-                    fmi2String,
-                    fmi2String,
-                    ...
-                ),
-            >(logger_shim)
-        };
+        let log_env = LogEnv::new(log.clone());
         let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(logger),
+            logger: fmi2_logger(),
             allocateMemory: Some(libc_calloc),
             freeMemory: Some(libc_free),
             stepFinished: None,
-            componentEnvironment: env,
+            componentEnvironment: log_env.as_environment(),
         });
         // SAFETY: every pointer is valid for the call; the callbacks and the log sink
         // outlive the instance (both are owned by the returned `Slave`).
@@ -994,6 +1000,7 @@ impl Fmu {
             time: std::cell::Cell::new(None),
             once_key: counted.then_some(key),
             _callbacks: callbacks,
+            _log_env: log_env,
             log,
             saved: std::cell::Cell::new(std::ptr::null_mut()),
             scratch_real: Default::default(),
@@ -1015,6 +1022,8 @@ pub struct Slave2 {
     time: std::cell::Cell<Option<f64>>,
     once_key: Option<String>,
     _callbacks: Box<fmi2CallbackFunctions>,
+    /// The logger's environment, at a fixed address for as long as the instance lives.
+    _log_env: Box<LogEnv>,
     log: Arc<LogSink>,
     /// The state kept by [`Slave2::save_state`] (null when none), freed on drop.
     saved: std::cell::Cell<fmi2FMUstate>,
@@ -1052,9 +1061,12 @@ impl Guarded for i32 {
     }
 }
 
-/// The largest serialised FMU state accepted (a larger `fmi2SerializedFMUstateSize` is
-/// a broken FMU, not a state to allocate).
+/// The largest serialised FMU state accepted, 1 GiB, in either direction (a larger
+/// `fmi2SerializedFMUstateSize` is a broken FMU, not a state to allocate).
 pub const MAX_SERIALIZED_STATE: usize = 1 << 30;
+
+/// The byte the guard past a serialisation buffer is filled with.
+const STATE_GUARD_BYTE: u8 = 0x5a;
 
 /// What `fmi2CompletedIntegratorStep` asks of the importer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -1517,65 +1529,70 @@ impl Slave2 {
         let s = unsafe { (self.lib.fmi2SetFMUstate)(self.c, st) };
         self.check("fmi2SetFMUstate", s).map(|_| ())
     }
-    /// `fmi2GetFMUstate` then `fmi2SerializeFMUstate`, freeing the state.
+    /// `fmi2GetFMUstate` then its serialisation, freeing the state. The size the FMU
+    /// reports is not trusted: over [`MAX_SERIALIZED_STATE`] it is an error, and a
+    /// guard past the buffer catches an FMU that writes more than it announced.
     pub fn serialize_state(&self) -> Result<Vec<u8>, CallError> {
         let mut st: fmi2FMUstate = std::ptr::null_mut();
-        // SAFETY: valid instance and out-pointers.
-        unsafe {
-            self.check(
-                "fmi2GetFMUstate",
-                (self.lib.fmi2GetFMUstate)(self.c, &mut st),
-            )?;
-            let mut n = 0usize;
-            let r = self
-                .check(
-                    "fmi2SerializedFMUstateSize",
-                    (self.lib.fmi2SerializedFMUstateSize)(self.c, st, &mut n),
-                )
-                .and_then(|s| {
-                    if n > MAX_SERIALIZED_STATE {
-                        Err(self.misuse(
-                            "fmi2SerializedFMUstateSize",
-                            format!("the FMU gave a state size of {n} bytes"),
-                        ))
-                    } else {
-                        Ok(s)
-                    }
-                });
-            let mut buf = vec![0u8; if r.is_ok() { n } else { 0 }];
-            let r2 = r.and_then(|_| {
-                self.check(
-                    "fmi2SerializeFMUstate",
-                    (self.lib.fmi2SerializeFMUstate)(
-                        self.c,
-                        st,
-                        buf.as_mut_ptr() as *mut fmi2Byte,
-                        n,
-                    ),
-                )
-            });
-            (self.lib.fmi2FreeFMUstate)(self.c, &mut st);
-            r2.map(|_| buf)
+        // SAFETY: valid instance and out-pointer.
+        let s = unsafe { (self.lib.fmi2GetFMUstate)(self.c, &mut st) };
+        self.check("fmi2GetFMUstate", s)?;
+        let r = self.serialize(st);
+        // SAFETY: `st` is the state this instance just made, freed once.
+        unsafe { (self.lib.fmi2FreeFMUstate)(self.c, &mut st) };
+        r
+    }
+    fn serialize(&self, st: fmi2FMUstate) -> Result<Vec<u8>, CallError> {
+        let mut n = 0usize;
+        // SAFETY: valid instance, a state it made, an out-pointer.
+        let s = unsafe { (self.lib.fmi2SerializedFMUstateSize)(self.c, st, &mut n) };
+        self.check("fmi2SerializedFMUstateSize", s)?;
+        if n > MAX_SERIALIZED_STATE {
+            return Err(self.misuse(
+                "fmi2SerializedFMUstateSize",
+                format!("the FMU gave a state size of {n} bytes (at most {MAX_SERIALIZED_STATE})"),
+            ));
         }
+        let mut buf = vec![STATE_GUARD_BYTE; n + GUARD];
+        // SAFETY: `buf` has room for `n` bytes and the guard past them.
+        let s = unsafe {
+            (self.lib.fmi2SerializeFMUstate)(self.c, st, buf.as_mut_ptr() as *mut fmi2Byte, n)
+        };
+        if buf[n..].iter().any(|&g| g != STATE_GUARD_BYTE) {
+            return Err(self.misuse(
+                "fmi2SerializeFMUstate",
+                format!("the FMU wrote past the end of the buffer of {n} bytes it announced"),
+            ));
+        }
+        self.check("fmi2SerializeFMUstate", s)?;
+        buf.truncate(n);
+        Ok(buf)
     }
     /// `fmi2DeSerializeFMUstate` then `fmi2SetFMUstate`, freeing the state.
     pub fn restore_serialized(&self, bytes: &[u8]) -> Result<(), CallError> {
-        let mut st: fmi2FMUstate = std::ptr::null_mut();
-        // SAFETY: valid instance, buffer of `bytes.len()` bytes.
-        unsafe {
-            self.check(
+        if bytes.len() > MAX_SERIALIZED_STATE {
+            return Err(self.misuse(
                 "fmi2DeSerializeFMUstate",
-                (self.lib.fmi2DeSerializeFMUstate)(
-                    self.c,
-                    bytes.as_ptr() as *const fmi2Byte,
-                    bytes.len(),
-                    &mut st,
-                ),
-            )?;
-            let r = self.check("fmi2SetFMUstate", (self.lib.fmi2SetFMUstate)(self.c, st));
-            (self.lib.fmi2FreeFMUstate)(self.c, &mut st);
-            r.map(|_| ())
+                format!("a state of {} bytes is over the limit", bytes.len()),
+            ));
         }
+        let mut st: fmi2FMUstate = std::ptr::null_mut();
+        // SAFETY: valid instance, a buffer of `bytes.len()` bytes, an out-pointer.
+        let s = unsafe {
+            (self.lib.fmi2DeSerializeFMUstate)(
+                self.c,
+                bytes.as_ptr() as *const fmi2Byte,
+                bytes.len(),
+                &mut st,
+            )
+        };
+        self.check("fmi2DeSerializeFMUstate", s)?;
+        // SAFETY: valid instance and the state it just made.
+        let s = unsafe { (self.lib.fmi2SetFMUstate)(self.c, st) };
+        let r = self.check("fmi2SetFMUstate", s).map(|_| ());
+        // SAFETY: the state made above, freed once.
+        unsafe { (self.lib.fmi2FreeFMUstate)(self.c, &mut st) };
+        r
     }
 }
 
@@ -1608,16 +1625,70 @@ pub(crate) fn release_instance(key: &str) {
 mod tests {
     use super::*;
 
+    /// A sink and the environment the C logger is given, as `instantiate_as` makes them.
+    fn logger_env() -> (Arc<LogSink>, Box<LogEnv>) {
+        let sink = LogSink::new();
+        let env = LogEnv::new(sink.clone());
+        (sink, env)
+    }
+
     #[test]
-    fn a_lone_percent_s_is_expanded_and_other_formats_are_kept() {
-        assert_eq!(expand_message("%s", || "x = 1".into()), "x = 1");
-        assert_eq!(expand_message("error: %s.", || "bad".into()), "error: bad.");
-        assert_eq!(expand_message("100%% done", || unreachable!()), "100% done");
-        assert_eq!(expand_message("x = %g", || unreachable!()), "x = %g");
-        assert_eq!(
-            expand_message("%s at %g", || unreachable!()),
-            "%s at %g",
-            "two conversions: the arguments cannot be read safely, the format is shown"
-        );
+    fn the_c_logger_formats_printf_style_messages() {
+        let (sink, env) = logger_env();
+        // SAFETY: the C logger called as an FMU calls it: a live environment, C strings,
+        // and arguments of the types the format names.
+        unsafe {
+            spindle_fmi2_logger(
+                env.as_environment(),
+                c"inst".as_ptr(),
+                fmi2Status::fmi2Warning,
+                c"logAll".as_ptr(),
+                c"x = %g, n = %d, name = %s, 100%%".as_ptr(),
+                1.5f64,
+                42 as c_int,
+                c"abc".as_ptr(),
+            );
+            spindle_fmi2_logger(
+                env.as_environment(),
+                c"inst".as_ptr(),
+                fmi2Status::fmi2OK,
+                c"logAll".as_ptr(),
+                std::ptr::null(),
+            );
+        }
+        let log = sink.take();
+        assert_eq!(log.len(), 2);
+        assert_eq!(log[0].message, "x = 1.5, n = 42, name = abc, 100%");
+        assert_eq!(log[0].instance, "inst");
+        assert_eq!(log[0].category, "logAll");
+        assert_eq!(log[0].status, fmi2Status::fmi2Warning);
+        assert_eq!(log[1].message, "", "a NULL message is kept as an empty one");
+    }
+
+    #[test]
+    fn long_messages_are_formatted_whole_and_overlong_ones_cut() {
+        let (sink, env) = logger_env();
+        // SAFETY: the C logger's contract, as above.
+        let max = unsafe { spindle_fmi_log_max() };
+        let medium = CString::new("m".repeat(5000)).unwrap();
+        let huge = CString::new("h".repeat(max + 100)).unwrap();
+        for text in [&medium, &huge] {
+            // SAFETY: as above; one `%s` and one string argument.
+            unsafe {
+                spindle_fmi2_logger(
+                    env.as_environment(),
+                    c"inst".as_ptr(),
+                    fmi2Status::fmi2OK,
+                    c"logAll".as_ptr(),
+                    c"<%s>".as_ptr(),
+                    text.as_ptr(),
+                );
+            }
+        }
+        let log = sink.take();
+        assert_eq!(log[0].message, format!("<{}>", "m".repeat(5000)));
+        let (kept, note) = log[1].message.split_at(max - 1);
+        assert_eq!(kept, format!("<{}", "h".repeat(max - 2)));
+        assert_eq!(note, format!(" … (message cut at {} bytes)", max - 1));
     }
 }

@@ -6,6 +6,10 @@
 //! See `solver/README.md` for the method and the test problems, `BENCHMARKS.md` for the
 //! benchmark figures.
 
+// No unsafe code here: the workspace's unsafe code is where it talks to C (FMI,
+// signals), in spindle-fmi and the root crate.
+#![forbid(unsafe_code)]
+
 pub mod bdf;
 pub mod error;
 mod init;

@@ -106,9 +106,8 @@ EXPORT fmi2Status fmi2GetContinuousStates(fmi2Component c, fmi2Real x[], size_t 
 EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real d[], size_t n) {
     if (n != 1) return 3;
     if (!(L->u <= L->uMax)) {
-        char msg[128]; /* formatted here: an importer's logger need not format */
-        snprintf(msg, sizeof msg, "input u = %g exceeds uMax = %g", L->u, L->uMax);
-        if (L->log) L->log(L->env, L->name, 3, "logStatusError", msg);
+        /* A printf-style message: the importer's logger formats it. */
+        if (L->log) L->log(L->env, L->name, 3, "logStatusError", "input u = %g exceeds uMax = %g", L->u, L->uMax);
         return 3;
     }
     d[0] = value(L, 1); return 0;

@@ -20,18 +20,20 @@
 mod abi3;
 mod fmi2;
 mod fmi3;
+mod registry;
 
 use std::cell::{Cell, RefCell};
-use std::collections::{HashMap, HashSet};
+use std::collections::HashMap;
 use std::ffi::CStr;
 use std::marker::PhantomData;
 use std::os::raw::{c_char, c_void};
 use std::panic::{self, AssertUnwindSafe};
-use std::sync::{Mutex, MutexGuard, Once};
+use std::sync::Once;
 
 use spindle_fmi::types::fmi2Status;
 
 use super::instance::{Instance, SavedState};
+use registry::{register_instance, to_handle, to_pointer, Entry};
 
 thread_local! {
     static IN_FMI_CALL: Cell<u32> = const { Cell::new(0) };
@@ -74,85 +76,20 @@ fn guarded<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     r.map_err(|_| LAST_PANIC.with(|p| std::mem::take(&mut *p.borrow_mut())))
 }
 
-// ---------------------------------------------------------------------------------
-// The registry of live handles.
-
-/// Every instance this library has handed out and not yet freed, and every FMU state
-/// with the instance that made it. A pointer the importer passes is followed only if
-/// it is in here: a freed, foreign or garbage pointer is refused without reading the
-/// memory it points to.
-#[derive(Default)]
-struct Handles {
-    instances: HashSet<usize>,
-    states: HashMap<usize, usize>,
-}
-
-static HANDLES: Mutex<Option<Handles>> = Mutex::new(None);
-
-/// The registry, locked. A panic never happens while it is held (the closures below
-/// only insert and remove), but a poisoned lock is recovered rather than propagated.
-fn handles() -> MutexGuard<'static, Option<Handles>> {
-    HANDLES.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-fn with_handles<T>(f: impl FnOnce(&mut Handles) -> T) -> T {
-    f(handles().get_or_insert_with(Handles::default))
-}
-
-/// Hands a new instance to the importer: boxed, registered, as a C pointer.
-fn register_instance(inst: Instance) -> *mut c_void {
-    let ptr = Box::into_raw(Box::new(inst));
-    with_handles(|h| h.instances.insert(ptr as usize));
-    ptr.cast()
-}
-
-/// A component pointer found in the registry.
-struct Live(*mut Instance);
-
-/// The instance behind a handle, if it is one of ours and alive. Only the address is
-/// compared: nothing is read through `c` unless it is registered.
-fn live(c: *mut c_void) -> Option<Live> {
-    let found = with_handles(|h| h.instances.contains(&(c as usize)));
-    found.then_some(Live(c.cast()))
-}
-
-/// `fmi2FreeInstance` / `fmi3FreeInstance`: unregisters the instance and the FMU
-/// states it made, then frees them all. A second free of the same handle, or a
-/// pointer that was never ours, is ignored.
-fn free_instance(c: *mut c_void) {
-    let states = with_handles(|h| {
-        if !h.instances.remove(&(c as usize)) {
-            return None;
-        }
-        let mine: Vec<usize> = h
-            .states
-            .iter()
-            .filter(|(_, owner)| **owner == c as usize)
-            .map(|(s, _)| *s)
-            .collect();
-        for s in &mine {
-            h.states.remove(s);
-        }
-        Some(mine)
-    });
-    let Some(states) = states else { return };
-    let _ = guarded(|| {
-        for s in states {
-            // SAFETY: every registered state came from `Box::into_raw` in
-            // `store_state`, and was just unregistered, so this is its only free.
-            drop(unsafe { Box::from_raw(s as *mut SavedState) });
-        }
-        // SAFETY: the handle came from `Box::into_raw` in `register_instance` and was
-        // just unregistered, so no later call can reach it and this is its only free.
-        drop(unsafe { Box::from_raw(c.cast::<Instance>()) });
-    });
-}
-
 /// One FMI call, as a lifetime: slices and references made from the importer's raw
 /// pointers carry it, and [`with_instance`] hands each call a fresh one that its result
 /// cannot mention, so that none can outlive the call that received the pointer.
 #[derive(Clone, Copy)]
 struct Call<'call>(PhantomData<fn(&'call ()) -> &'call ()>);
+
+/// `fmi2FreeInstance` / `fmi3FreeInstance`: takes the instance and the FMU states it
+/// made out of the registry and frees them. A second free of the same handle, or a
+/// pointer that was never ours, is ignored.
+fn free_instance(c: *mut c_void) {
+    if let Some(entry) = registry::unregister_instance(c) {
+        let _ = guarded(|| drop(entry));
+    }
+}
 
 /// The common frame of every instance function: `f` gets the instance and the call
 /// frame that borrows of the arguments are tied to.
@@ -161,25 +98,31 @@ fn with_instance(
     call: &str,
     f: impl FnOnce(&mut Instance, Call<'_>) -> Result<fmi2Status, fmi2Status>,
 ) -> fmi2Status {
-    let Some(Live(ptr)) = live(c) else {
-        return fmi2Status::fmi2Error;
-    };
-    let frame = Call(PhantomData);
-    let r = guarded(|| {
-        // SAFETY: the registry holds `ptr`, so it is a live instance of ours; the
-        // standard allows one call at a time per instance, so nothing else refers to
-        // it during this call.
-        let inst = unsafe { &mut *ptr };
-        inst.trace(call);
-        f(inst, frame)
+    with_entry(c, call, |entry, frame| f(&mut entry.inst, frame))
+}
+
+/// [`with_instance`] for the functions that also reach the instance's FMU states. A
+/// handle that is not a live instance of ours, or an instance already in a call, gets
+/// `fmi2Error` (no logger is known for the one, the other's is busy).
+fn with_entry(
+    c: *mut c_void,
+    call: &str,
+    f: impl FnOnce(&mut Entry, Call<'_>) -> Result<fmi2Status, fmi2Status>,
+) -> fmi2Status {
+    let r = registry::with_entry(c, |entry| {
+        let frame = Call(PhantomData);
+        let r = guarded(|| {
+            entry.inst.trace(call);
+            f(entry, frame)
+        });
+        match r {
+            Ok(Ok(s)) | Ok(Err(s)) => s,
+            Err(panic) => entry
+                .inst
+                .poison(&format!("{call}: internal error (panic: {panic})")),
+        }
     });
-    // SAFETY: as above; the closure's borrow has ended (an instance is never freed
-    // from inside one of its own calls).
-    let inst = unsafe { &mut *ptr };
-    match r {
-        Ok(Ok(s)) | Ok(Err(s)) => s,
-        Err(panic) => inst.poison(&format!("{call}: internal error (panic: {panic})")),
-    }
+    r.unwrap_or(fmi2Status::fmi2Error)
 }
 
 fn ok(r: Result<(), fmi2Status>) -> Result<fmi2Status, fmi2Status> {
@@ -303,55 +246,56 @@ fn unsupported(c: *mut c_void, call: &str, why: &str) -> fmi2Status {
 // ---------------------------------------------------------------------------------
 // FMU states, shared by both versions.
 
-/// The saved state behind a state handle, for the duration of `_call`, if this
-/// instance made it and it was not freed since.
-fn saved<'call>(
-    _call: Call<'call>,
+/// The largest serialized FMU state this library writes or reads, 1 GiB.
+const MAX_SERIALIZED_STATE: usize = 1 << 30;
+
+/// The saved state behind a state handle, if this instance made it and it was not
+/// freed since.
+fn saved<'e>(
     inst: &Instance,
+    states: &'e mut HashMap<usize, SavedState>,
     call: &str,
     s: *mut c_void,
-) -> Result<&'call mut SavedState, fmi2Status> {
+) -> Result<&'e mut SavedState, fmi2Status> {
     if s.is_null() {
         return Err(inst.fail(&format!("{call}: the FMU state is NULL")));
     }
-    let owner = with_handles(|h| h.states.get(&(s as usize)).copied());
-    if owner != Some(inst as *const Instance as usize) {
-        return Err(inst.fail(&format!(
+    states.get_mut(&to_handle(s)).ok_or_else(|| {
+        inst.fail(&format!(
             "{call}: the FMU state {s:p} was not made by this instance, or was freed"
-        )));
-    }
-    // SAFETY: registered states are live boxes made by `store_state` for this
-    // instance; the importer makes one call at a time on it.
-    Ok(unsafe { &mut *s.cast::<SavedState>() })
+        ))
+    })
 }
 
 /// Puts `s` into `*out`: over the state already there (which must be one of this
-/// instance's), or as a new registered state.
+/// instance's), or as a new state with a fresh handle.
 ///
 /// # Safety
 /// `out` is null or valid for reading and writing one pointer.
 unsafe fn store_state(
-    frame: Call<'_>,
-    inst: &Instance,
+    entry: &mut Entry,
     call: &str,
     out: *mut *mut c_void,
     s: SavedState,
 ) -> Result<fmi2Status, fmi2Status> {
     if out.is_null() {
-        return Err(inst.fail(&format!("{call}: the FMU state pointer is NULL")));
+        return Err(entry
+            .inst
+            .fail(&format!("{call}: the FMU state pointer is NULL")));
     }
     // SAFETY: non-null and valid per this function's contract.
     let old = unsafe { *out };
     if old.is_null() {
-        let p = Box::into_raw(Box::new(s));
-        with_handles(|h| {
-            h.states
-                .insert(p as usize, inst as *const Instance as usize)
-        });
+        let Some(h) = registry::new_state_handle() else {
+            return Err(entry
+                .inst
+                .fail(&format!("{call}: no FMU state handle is left")));
+        };
+        entry.states.insert(h, s);
         // SAFETY: as above.
-        unsafe { *out = p.cast() };
+        unsafe { *out = to_pointer(h) };
     } else {
-        *saved(frame, inst, call, old)? = s;
+        *saved(&entry.inst, &mut entry.states, call, old)? = s;
     }
     Ok(fmi2Status::fmi2OK)
 }
@@ -361,18 +305,18 @@ unsafe fn store_state(
 /// # Safety
 /// `out` is null or valid for reading and writing one pointer.
 unsafe fn get_state(c: *mut c_void, call: &str, out: *mut *mut c_void) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
-        let s = inst.get_state()?;
+    with_entry(c, call, |entry, _| {
+        let s = entry.inst.get_state()?;
         // SAFETY: per this function's contract.
-        unsafe { store_state(frame, inst, call, out, s) }
+        unsafe { store_state(entry, call, out, s) }
     })
 }
 
 /// `fmi2SetFMUstate` / `fmi3SetFMUState`.
 fn set_state(c: *mut c_void, call: &str, s: *mut c_void) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
-        let s = saved(frame, inst, call, s)?;
-        ok(inst.set_state(s))
+    with_entry(c, call, |entry, _| {
+        let s = saved(&entry.inst, &mut entry.states, call, s)?;
+        ok(entry.inst.set_state(s))
     })
 }
 
@@ -381,25 +325,36 @@ fn set_state(c: *mut c_void, call: &str, s: *mut c_void) -> fmi2Status {
 /// # Safety
 /// `p` is null or valid for reading and writing one pointer.
 unsafe fn free_state(c: *mut c_void, call: &str, p: *mut *mut c_void) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
+    with_entry(c, call, |entry, _| {
         if p.is_null() {
-            return Err(inst.fail(&format!("{call}: the FMU state pointer is NULL")));
+            return Err(entry
+                .inst
+                .fail(&format!("{call}: the FMU state pointer is NULL")));
         }
         // SAFETY: non-null and valid per this function's contract.
         let s = unsafe { *p };
         if s.is_null() {
             return Ok(fmi2Status::fmi2OK);
         }
-        saved(frame, inst, call, s)?;
-        with_handles(|h| h.states.remove(&(s as usize)));
-        // SAFETY: `saved` found it registered to this instance: a live box from
-        // `store_state`, now unregistered, so this is its only free.
-        unsafe {
-            drop(Box::from_raw(s.cast::<SavedState>()));
-            *p = std::ptr::null_mut();
-        }
+        saved(&entry.inst, &mut entry.states, call, s)?;
+        entry.states.remove(&to_handle(s));
+        // SAFETY: as above.
+        unsafe { *p = std::ptr::null_mut() };
         Ok(fmi2Status::fmi2OK)
     })
+}
+
+/// The serialized form of the state behind `s`, refused when over
+/// [`MAX_SERIALIZED_STATE`].
+fn serialized(entry: &mut Entry, call: &str, s: *mut c_void) -> Result<Vec<u8>, fmi2Status> {
+    let bytes = saved(&entry.inst, &mut entry.states, call, s)?.to_bytes();
+    if bytes.len() > MAX_SERIALIZED_STATE {
+        return Err(entry.inst.fail(&format!(
+            "{call}: the state needs {} bytes, over the limit of {MAX_SERIALIZED_STATE}",
+            bytes.len()
+        )));
+    }
+    Ok(bytes)
 }
 
 /// `fmi2SerializedFMUstateSize` / `fmi3SerializedFMUStateSize`.
@@ -412,10 +367,10 @@ unsafe fn serialized_size(
     s: *mut c_void,
     size: *mut usize,
 ) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
-        let n = saved(frame, inst, call, s)?.to_bytes().len();
+    with_entry(c, call, |entry, _| {
+        let n = serialized(entry, call, s)?.len();
         // SAFETY: per this function's contract.
-        unsafe { put(inst, call, "size", size, n) }?;
+        unsafe { put(&entry.inst, call, "size", size, n) }?;
         Ok(fmi2Status::fmi2OK)
     })
 }
@@ -431,8 +386,9 @@ unsafe fn serialize(
     buf: *mut u8,
     size: usize,
 ) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
-        let bytes = saved(frame, inst, call, s)?.to_bytes();
+    with_entry(c, call, |entry, frame| {
+        let bytes = serialized(entry, call, s)?;
+        let inst = &entry.inst;
         if size < bytes.len() {
             return Err(inst.fail(&format!(
                 "{call}: the buffer has {size} bytes, the state needs {} (see fmi2SerializedFMUstateSize)",
@@ -446,7 +402,8 @@ unsafe fn serialize(
     })
 }
 
-/// `fmi2DeSerializeFMUstate` / `fmi3DeserializeFMUState`.
+/// `fmi2DeSerializeFMUstate` / `fmi3DeserializeFMUState`: the bytes must carry this
+/// library's header (magic, version, their own length) and this FMU's GUID.
 ///
 /// # Safety
 /// `buf` is null or has `size` readable bytes; `out` is null or valid for reading and
@@ -458,7 +415,13 @@ unsafe fn deserialize(
     size: usize,
     out: *mut *mut c_void,
 ) -> fmi2Status {
-    with_instance(c, call, |inst, frame| {
+    with_entry(c, call, |entry, frame| {
+        let inst = &entry.inst;
+        if size > MAX_SERIALIZED_STATE {
+            return Err(inst.fail(&format!(
+                "{call}: {size} bytes is over the limit of {MAX_SERIALIZED_STATE} for a state"
+            )));
+        }
         // SAFETY: `size` readable bytes, per this function's contract.
         let bytes = unsafe { slice(frame, inst, call, "the buffer", buf, size) }?;
         let s = SavedState::from_bytes(bytes).map_err(|e| inst.fail(&format!("{call}: {e}")))?;
@@ -469,7 +432,7 @@ unsafe fn deserialize(
             )));
         }
         // SAFETY: per this function's contract.
-        unsafe { store_state(frame, inst, call, out, s) }
+        unsafe { store_state(entry, call, out, s) }
     })
 }
 
