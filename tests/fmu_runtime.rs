@@ -137,7 +137,8 @@ fn messages_are_passed_as_data_never_as_a_format() {
     };
     assert_eq!(st, fmi2Status::fmi2Error);
     let log = s.take_log();
-    // The importer's shim shows the message only when the format is exactly "%s".
+    // The runtime logs with the format "%s" and the text as its argument, so the
+    // importer's formatting logger shows the category's `%` signs as they are.
     assert!(
         log.iter()
             .any(|m| m.message.contains("\"%n%n%s%s\"") && m.instance == "%s%n%x instance"),

@@ -22,8 +22,8 @@ use std::sync::Arc;
 
 use crate::description3::Layout3;
 use crate::import::{
-    cstr, resolve, CallError, EventInfo, Interface, LibraryError, LogMessage, LogSink, StepRequest,
-    GUARD, MAX_SERIALIZED_STATE,
+    cstr, load_library, resolve, CallError, EventInfo, Interface, LibraryError, LogMessage,
+    LogSink, StepRequest, GUARD, MAX_SERIALIZED_STATE,
 };
 use crate::tempdir::TempDir;
 use crate::types::fmi2Status;
@@ -123,10 +123,7 @@ impl Fmu3Library {
     /// Loads a binary and resolves the common functions plus those of Co-Simulation
     /// (`cs`) and Model Exchange (`me`).
     pub fn open_for(path: &Path, cs: bool, me: bool) -> Result<Self, LibraryError> {
-        // SAFETY: loading a shared library runs its initialisers; the caller names the
-        // binary of an FMU it is about to use anyway.
-        let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| LibraryError::Load(e.to_string()))?;
+        let lib = load_library(path)?;
         let cs = if cs {
             Some(resolve!(lib; Cs3 { fmi3InstantiateCoSimulation, fmi3DoStep }))
         } else {
