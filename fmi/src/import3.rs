@@ -157,8 +157,8 @@ impl Fmu3Library {
 
     /// `fmi3GetVersion()`.
     pub fn version(&self) -> String {
-        // SAFETY: returns a static C string per the standard (NULL is handled by cstr).
-        cstr(unsafe { (self.fmi3GetVersion)() })
+        // SAFETY: returns a static C string per the standard (or NULL, which cstr takes).
+        unsafe { cstr((self.fmi3GetVersion)()) }
     }
 }
 
@@ -184,11 +184,14 @@ unsafe extern "C" fn log_message3(
         // SAFETY: `env` is the `Box<Env3>` pointer given at instantiation, owned by the
         // `Slave3` and alive for as long as the instance.
         let env = unsafe { &*(env as *const Env3) };
+        // SAFETY: the category and message are C strings (or NULL) valid during the
+        // callback, per the standard.
+        let (category, message) = unsafe { (cstr(category), cstr(message)) };
         env.sink.push(LogMessage {
             instance: env.name.clone(),
             status: fmi2Status::from_c(status.min(4)).unwrap_or(fmi2Status::fmi2Error),
-            category: cstr(category),
-            message: cstr(message),
+            category,
+            message,
         });
     }));
 }

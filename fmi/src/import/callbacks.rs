@@ -9,11 +9,15 @@ use std::sync::{Arc, Mutex};
 
 use crate::types::*;
 
-pub(crate) fn cstr(p: *const c_char) -> String {
+/// A string from the FMU, copied (NULL is the empty string).
+///
+/// # Safety
+/// `p` is NULL or points to a NUL-terminated string that stays valid during the call.
+pub(crate) unsafe fn cstr(p: *const c_char) -> String {
     if p.is_null() {
         String::new()
     } else {
-        // SAFETY: a non-null FMI string is NUL-terminated.
+        // SAFETY: non-null, and NUL-terminated per this function's contract.
         unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
     }
 }
@@ -175,18 +179,21 @@ unsafe extern "C" fn deliver_log(
         // SAFETY: `env` is the `LogEnv` installed by `instantiate_as`, owned by the
         // instance and alive until after `fmi2FreeInstance` returns.
         let env = unsafe { &*env };
-        let mut message = cstr(message);
+        // SAFETY: the C logger passes the FMU's instance name and category (C strings
+        // or NULL, per the standard) and its own formatted, NUL-terminated buffer.
+        let (instance, category, mut message) =
+            unsafe { (cstr(instance), cstr(category), cstr(message)) };
         if truncated != 0 {
             // SAFETY: a constant of the C logger, no argument.
             let max = unsafe { spindle_fmi_log_max() };
             message.push_str(&format!(" … (message cut at {} bytes)", max - 1));
         }
         env.sink.push(LogMessage {
-            instance: cstr(instance),
+            instance,
             // Taken as a plain int: an out-of-range status from a faulty FMU must not
             // become an invalid status.
             status: fmi2Status::from_c(status).unwrap_or(fmi2Status::fmi2Error),
-            category: cstr(category),
+            category,
             message,
         });
     }));
