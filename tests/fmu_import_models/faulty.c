@@ -10,7 +10,10 @@
      FAULT 4  fmi2GetReal writes 8 values past the end of the caller's buffer
      FAULT 5  fmi2DoStep calls exit(3)
    Each logs a message just before it fails. FMU state get/set and serialisation are
-   supported. Plain C, the FMI 2.0 types declared here. */
+   supported; -DSTATE_FAULT=n breaks serialisation instead:
+     STATE_FAULT 1  fmi2SerializedFMUstateSize reports 1 TiB
+     STATE_FAULT 2  fmi2SerializeFMUstate writes 8 bytes past the size it reported
+   Plain C, the FMI 2.0 types declared here. */
 #include <math.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -19,6 +22,9 @@
 
 #ifndef FAULT
 #define FAULT 0
+#endif
+#ifndef STATE_FAULT
+#define STATE_FAULT 0
 #endif
 
 typedef void *fmi2Component;
@@ -116,10 +122,14 @@ EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *s) {
 }
 EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate s) { memcpy(&L->v, s, sizeof(Values)); return 0; }
 EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *s) { free(*s); *s = NULL; return 0; }
-EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) { *n = sizeof(Values); return 0; }
+EXPORT fmi2Status fmi2SerializedFMUstateSize(fmi2Component c, fmi2FMUstate s, size_t *n) {
+    *n = STATE_FAULT == 1 ? (size_t)1 << 40 : sizeof(Values);
+    return 0;
+}
 EXPORT fmi2Status fmi2SerializeFMUstate(fmi2Component c, fmi2FMUstate s, fmi2Byte b[], size_t n) {
     if (n != sizeof(Values)) return 3;
     memcpy(b, s, n);
+    if (STATE_FAULT == 2) memset(b + n, 0x11, 8);
     return 0;
 }
 EXPORT fmi2Status fmi2DeSerializeFMUstate(fmi2Component c, const fmi2Byte b[], size_t n, fmi2FMUstate *s) {
