@@ -4,8 +4,9 @@
 //! says which version it is. Both drive the same [`Instance`].
 //!
 //! This module is the one implementation behind both: the frame every call runs in
-//! (the handle looked up in the registry of live instances, panics caught, the
-//! instance poisoned on a panic), the checked conversion of the importer's pointers,
+//! (the handle looked up in the registry of live handles, `registry.rs`, panics
+//! caught, the instance poisoned on a panic), the checked conversion of the importer's
+//! pointers,
 //! and each operation the two versions share (logging, freeing, FMU states, the Model
 //! Exchange vectors). `fmi2.rs` and `fmi3.rs` only convert their version's argument and
 //! status types and name the call; each export is checked at compile time against its
