@@ -22,8 +22,8 @@ use std::sync::Arc;
 
 use crate::description3::Layout3;
 use crate::import::{
-    cstr, resolve, CallError, EventInfo, Interface, LibraryError, LogMessage, LogSink, StepRequest,
-    GUARD, MAX_SERIALIZED_STATE,
+    cstr, load_library, resolve, CallError, EventInfo, Interface, LibraryError, LogMessage,
+    LogSink, StepRequest, GUARD, MAX_SERIALIZED_STATE,
 };
 use crate::tempdir::TempDir;
 use crate::types::fmi2Status;
@@ -123,10 +123,7 @@ impl Fmu3Library {
     /// Loads a binary and resolves the common functions plus those of Co-Simulation
     /// (`cs`) and Model Exchange (`me`).
     pub fn open_for(path: &Path, cs: bool, me: bool) -> Result<Self, LibraryError> {
-        // SAFETY: loading a shared library runs its initialisers; the caller names the
-        // binary of an FMU it is about to use anyway.
-        let lib = unsafe { libloading::Library::new(path) }
-            .map_err(|e| LibraryError::Load(e.to_string()))?;
+        let lib = load_library(path)?;
         let cs = if cs {
             Some(resolve!(lib; Cs3 { fmi3InstantiateCoSimulation, fmi3DoStep }))
         } else {
@@ -160,8 +157,8 @@ impl Fmu3Library {
 
     /// `fmi3GetVersion()`.
     pub fn version(&self) -> String {
-        // SAFETY: returns a static C string per the standard (NULL is handled by cstr).
-        cstr(unsafe { (self.fmi3GetVersion)() })
+        // SAFETY: returns a static C string per the standard (or NULL, which cstr takes).
+        unsafe { cstr((self.fmi3GetVersion)()) }
     }
 }
 
@@ -187,11 +184,14 @@ unsafe extern "C" fn log_message3(
         // SAFETY: `env` is the `Box<Env3>` pointer given at instantiation, owned by the
         // `Slave3` and alive for as long as the instance.
         let env = unsafe { &*(env as *const Env3) };
+        // SAFETY: the category and message are C strings (or NULL) valid during the
+        // callback, per the standard.
+        let (category, message) = unsafe { (cstr(category), cstr(message)) };
         env.sink.push(LogMessage {
             instance: env.name.clone(),
             status: fmi2Status::from_c(status.min(4)).unwrap_or(fmi2Status::fmi2Error),
-            category: cstr(category),
-            message: cstr(message),
+            category,
+            message,
         });
     }));
 }
