@@ -11,10 +11,10 @@
 //! (a) The Reference `Feedthrough` FMU as Co-Simulation, one Real input set, one
 //! `fmi2DoStep` and one Real output read per communication step (three FMI calls),
 //! 20,000 steps, in this process and isolated: time per step and the overhead of
-//! isolation per step (best of 5 runs each, alternating).
+//! isolation per step (median and best of 7 runs each, alternating).
 //! (b) With a netlist that imports an FMU (the rig with its controller imported as Model
 //! Exchange), the wall time of `load_file` + `Simulation::run` with the FMU in-process
-//! and isolated, and their ratio (best of 3 each).
+//! and isolated, and their ratio (median and best of 5 each, alternating).
 //!
 //! The host is the `spindle` executable next to this example's directory (or
 //! `$SPINDLE_EXE`).
@@ -30,6 +30,12 @@ use spindle_fmi::description::{Causality, VariableType};
 use spindle_fmi::import::{Fmu, Interface};
 
 const STEPS: usize = 20_000;
+
+/// The median and the smallest of `runs` (sorted here).
+fn median_and_best(runs: &mut [f64]) -> (f64, f64) {
+    runs.sort_by(f64::total_cmp);
+    (runs[runs.len() / 2], runs[0])
+}
 
 fn time(f: impl FnOnce()) -> f64 {
     let t = Instant::now();
@@ -108,31 +114,39 @@ fn main() {
         call_timeout: Duration::from_secs(60),
     };
     let fmu = Fmu::load(Path::new(&args[1])).expect("load the FMU");
-    let (mut inproc, mut iso) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..5 {
-        inproc = inproc.min(feedthrough_steps(&fmu, Isolation::InProcess));
-        iso = iso.min(feedthrough_steps(&fmu, isolated));
+    let (mut inproc, mut iso) = (Vec::new(), Vec::new());
+    for _ in 0..7 {
+        inproc.push(feedthrough_steps(&fmu, Isolation::InProcess));
+        iso.push(feedthrough_steps(&fmu, isolated));
     }
     let per = |s: f64| s / STEPS as f64 * 1e6;
+    let (inproc, inproc_best) = median_and_best(&mut inproc);
+    let (iso, iso_best) = median_and_best(&mut iso);
     println!(
-        "Feedthrough (CS), {STEPS} steps of fmi2SetReal + fmi2DoStep + fmi2GetReal: \
-         in-process {:.3} µs/step, isolated {:.2} µs/step; isolation costs {:.2} µs per step \
-         (one round trip to the host: fmi2SetReal is sent ahead, fmi2GetReal comes back with fmi2DoStep)",
+        "Feedthrough (CS), {STEPS} steps of fmi2SetReal + fmi2DoStep + fmi2GetReal, median (best) of 7: \
+         in-process {:.3} ({:.3}) µs/step, isolated {:.2} ({:.2}) µs/step; isolation costs {:.2} ({:.2}) µs per step \
+         (one exchange with the host: fmi2SetReal goes with fmi2DoStep, fmi2GetReal comes back with it)",
         per(inproc),
+        per(inproc_best),
         per(iso),
+        per(iso_best),
         per(iso - inproc),
+        per(iso_best - inproc_best),
     );
     if let Some(model) = args.get(2) {
         let model = Path::new(model);
-        let (mut a, mut b) = (f64::INFINITY, f64::INFINITY);
-        for _ in 0..3 {
-            a = a.min(rig_run(model, Isolation::InProcess));
-            b = b.min(rig_run(model, isolated));
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        for _ in 0..5 {
+            a.push(rig_run(model, Isolation::InProcess));
+            b.push(rig_run(model, isolated));
         }
+        let (a, a_best) = median_and_best(&mut a);
+        let (b, b_best) = median_and_best(&mut b);
         println!(
-            "{}: in-process {a:.3} s, isolated {b:.3} s, ratio {:.2}",
+            "{}, median (best) of 5: in-process {a:.3} ({a_best:.3}) s, isolated {b:.3} ({b_best:.3}) s, ratio {:.2} ({:.2})",
             model.display(),
-            b / a
+            b / a,
+            b_best / a_best
         );
     }
 }

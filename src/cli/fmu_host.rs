@@ -1,5 +1,6 @@
-//! `spindle fmu-host PARENT_PID` (hidden): the host process of one isolated FMU, started
-//! by Spindle itself with its socket on standard input (`fmu_import::isolate`).
+//! `spindle fmu-host PARENT_PID SHARED_FD` (hidden): the host process of one isolated
+//! FMU, started by Spindle itself with its socket on standard input and the memory they
+//! share as descriptor `SHARED_FD` (`fmu_import::isolate`).
 
 use super::CliError;
 
@@ -7,6 +8,8 @@ use super::CliError;
 pub struct FmuHostArgs {
     /// The process id of the Spindle process that started this host.
     pub parent: u32,
+    /// The descriptor of the memory shared with that process.
+    pub shared: i32,
 }
 
 pub fn run(a: FmuHostArgs) -> Result<(), CliError> {
@@ -17,7 +20,7 @@ pub fn run(a: FmuHostArgs) -> Result<(), CliError> {
     unsafe {
         libc::signal(libc::SIGINT, libc::SIG_IGN);
     }
-    match crate::fmu_import::isolate::host::serve(a.parent) {
+    match crate::fmu_import::isolate::host::serve(a.parent, a.shared) {
         0 => Ok(()),
         code => std::process::exit(code),
     }

@@ -74,7 +74,8 @@ pub fn with_default_isolation<R>(isolation: Isolation, f: impl FnOnce() -> R) ->
 /// One instance of an imported FMU, in this process or in a host process.
 pub enum Instance {
     InProcess(Slave),
-    Isolated(HostProxy),
+    /// Boxed: the proxy's buffers and channel are large beside a `Slave`.
+    Isolated(Box<HostProxy>),
 }
 
 /// The same call on whichever kind of instance this is.
@@ -110,7 +111,7 @@ impl Instance {
                     ));
                 }
                 HostProxy::spawn(fmu, name, interface, logging, call_timeout)
-                    .map(Instance::Isolated)
+                    .map(|p| Instance::Isolated(Box::new(p)))
             }
         }
     }

@@ -1,24 +1,32 @@
 //! The FMU host: the child process (`spindle fmu-host`, hidden) that loads one FMU,
-//! makes one instance of it and serves the parent's requests on the socket it was given
-//! as standard input, one FMI call per request, until the parent closes the socket.
-//! When the FMU crashes, only this process dies; the parent reports it.
+//! makes one instance of it and serves the parent's requests, one FMI call per request,
+//! in the batches the parent publishes in the memory it shares with this process (its
+//! descriptor given by number), until the parent asks it to end. The socket on standard
+//! input carries the greeting, the FMU's log messages and what is too large for the
+//! shared areas. When the FMU crashes, only this process dies; the parent reports it.
 
 use std::io::{Read, Write};
-use std::os::fd::FromRawFd;
+use std::os::fd::{FromRawFd, OwnedFd};
 use std::os::unix::net::UnixStream;
 use std::path::Path;
 use std::sync::Arc;
+use std::time::Duration;
 
 use spindle_fmi::import::{CallError, Fmu, Interface, Slave};
 
 use super::protocol::{
-    Dec, Enc, Malformed, Op, FRAME_LOG, FRAME_REPLY, HELLO, MAX_FRAME, REPLY_CALL_ERROR,
+    frames, Dec, Enc, Malformed, Op, FRAME_LOG, FRAME_REPLY, HELLO, MAX_FRAME, REPLY_CALL_ERROR,
     REPLY_FAILED, REPLY_OK, UNAWAITED,
 };
+use super::shared::{Place, Shared, CAPACITY};
 
-/// Serves the parent whose process id is `parent` on standard input; returns the exit
-/// status (0 when the parent closed the socket).
-pub fn serve(parent: u32) -> i32 {
+/// How often the host, waiting for a request, checks that its parent still runs.
+const PARENT_CHECK: Duration = Duration::from_millis(200);
+
+/// Serves the parent whose process id is `parent` through the shared memory of
+/// descriptor `shared` and the socket on standard input; returns the exit status (0
+/// when the parent asked it to end or is gone).
+pub fn serve(parent: u32, shared: i32) -> i32 {
     if !die_with(parent) {
         return 0;
     }
@@ -26,6 +34,15 @@ pub fn serve(parent: u32) -> i32 {
         eprintln!("fmu-host: standard input is not the parent's socket");
         return 2;
     };
+    let shared = match take_shared(shared) {
+        Ok(s) => Arc::new(s),
+        Err(e) => {
+            eprintln!("fmu-host: cannot map the memory shared with Spindle: {e}");
+            return 2;
+        }
+    };
+    // Read before the greeting: the parent publishes its first request after it.
+    let mut seen = shared.to_host().value();
     let socket = Arc::new(socket);
     let socket_for_reading = socket.clone();
     if (&*socket).write_all(HELLO).is_err() {
@@ -33,21 +50,64 @@ pub fn serve(parent: u32) -> i32 {
     }
     let mut host = Host {
         socket,
+        shared,
         slave: None,
         out: Vec::new(),
         unawaited_failure: None,
     };
-    let mut frame = Vec::new();
     // Buffered: a frame's length and body arrive in one read.
     let mut incoming = std::io::BufReader::new(&*socket_for_reading);
-    while read_frame(&mut incoming, &mut frame) {
-        if !host.answer(&frame) {
+    let mut batch = Vec::new();
+    let mut parent_runs = || parent_alive(parent);
+    while let Ok(number) = host
+        .shared
+        .to_host()
+        .wait(seen, None, PARENT_CHECK, &mut parent_runs)
+    {
+        seen = number;
+        let closing = host.shared.closing();
+        let received = match host.shared.take_request(&mut batch) {
+            Ok(Place::Here) => true,
+            Ok(Place::Socket) => read_frame(&mut incoming, &mut batch, MAX_FRAME + CAPACITY),
+            Err(m) => {
+                eprintln!("fmu-host: {m}");
+                false
+            }
+        };
+        if !received {
             break;
+        }
+        let answer = host.answer_batch(&batch);
+        if closing {
+            break;
+        }
+        if let Some((outcome, body)) = answer {
+            if !host.reply(number, outcome, &body) {
+                break;
+            }
         }
     }
     // The instance is freed (fmi2FreeInstance) before the process ends.
     drop(host.slave.take());
     0
+}
+
+/// Whether the process that started this one is still its parent.
+fn parent_alive(parent: u32) -> bool {
+    // SAFETY: getppid has no preconditions.
+    unsafe { libc::getppid() as u32 == parent }
+}
+
+/// The shared memory of descriptor `fd`, inherited from the parent.
+fn take_shared(fd: i32) -> std::io::Result<Shared> {
+    if fd < 3 {
+        return Err(std::io::Error::other(format!(
+            "descriptor {fd} is not the area"
+        )));
+    }
+    // SAFETY: `fd` was inherited for this purpose (the parent named it) and nothing
+    // else in this process uses it; a number that is not open fails in `Shared::open`.
+    Shared::open(unsafe { OwnedFd::from_raw_fd(fd) })
 }
 
 /// Asks the kernel to kill this process when its parent ends (so that a host busy in
@@ -83,14 +143,15 @@ fn take_stdin_socket() -> Option<UnixStream> {
     }
 }
 
-/// Reads one frame into `buf`; false at the end of the stream or on a bad length.
-fn read_frame(socket: &mut impl Read, buf: &mut Vec<u8>) -> bool {
+/// Reads one frame of at most `most` bytes into `buf`; false at the end of the stream
+/// or on a bad length.
+fn read_frame(socket: &mut impl Read, buf: &mut Vec<u8>, most: usize) -> bool {
     let mut len = [0u8; 4];
     if socket.read_exact(&mut len).is_err() {
         return false;
     }
     let n = u32::from_le_bytes(len) as usize;
-    if n == 0 || n > MAX_FRAME {
+    if n == 0 || n > most {
         return false;
     }
     buf.resize(n, 0);
@@ -99,6 +160,7 @@ fn read_frame(socket: &mut impl Read, buf: &mut Vec<u8>) -> bool {
 
 struct Host {
     socket: Arc<UnixStream>,
+    shared: Arc<Shared>,
     slave: Option<Slave>,
     out: Vec<u8>,
     /// The failure of a call whose result the parent did not wait for: the answer to
@@ -114,14 +176,30 @@ enum Outcome {
 }
 
 impl Host {
-    /// Serves one request; false when the socket is gone.
-    fn answer(&mut self, frame: &[u8]) -> bool {
+    /// Serves the requests of a batch in order; the outcome and reply body of the
+    /// awaited one (the last), if there is one.
+    fn answer_batch(&mut self, batch: &[u8]) -> Option<(Outcome, Vec<u8>)> {
+        let mut answer = None;
+        for frame in frames(batch) {
+            answer = match frame {
+                Ok(frame) => self.answer(frame),
+                Err(m) => Some((
+                    Outcome::Failed(format!("malformed request: {}", m.0)),
+                    vec![],
+                )),
+            };
+        }
+        answer
+    }
+
+    /// Serves one request; its outcome and reply body if it is awaited.
+    fn answer(&mut self, frame: &[u8]) -> Option<(Outcome, Vec<u8>)> {
         let mut d = Dec::new(frame);
         let mut body = Vec::new();
         let first = d.u8().unwrap_or(0);
         let unawaited = first & UNAWAITED != 0;
         if unawaited && self.unawaited_failure.is_some() {
-            return true;
+            return None;
         }
         let outcome = match self.unawaited_failure.take() {
             Some(failure) => failure,
@@ -131,9 +209,9 @@ impl Host {
             if !matches!(outcome, Outcome::Ok) {
                 self.unawaited_failure = Some(outcome);
             }
-            return true;
+            return None;
         }
-        self.reply(outcome, &body)
+        Some((outcome, body))
     }
 
     /// Makes the call request `op` asks for.
@@ -152,8 +230,9 @@ impl Host {
         }
     }
 
-    /// Sends the reply to an awaited request; false when the socket is gone.
-    fn reply(&mut self, outcome: Outcome, body: &[u8]) -> bool {
+    /// Publishes the reply to awaited request `number` (a reply too large for the
+    /// shared area follows on the socket); false when the socket is gone.
+    fn reply(&mut self, number: u32, outcome: Outcome, body: &[u8]) -> bool {
         let mut e = Enc::frame(&mut self.out, FRAME_REPLY);
         match outcome {
             Outcome::Ok => {
@@ -168,6 +247,12 @@ impl Host {
             }
         }
         e.finish();
+        if self.out.len() - 4 <= CAPACITY {
+            self.shared.publish_reply(number, Some(&self.out[4..]));
+            return true;
+        }
+        // Published first: the parent reads the socket once it knows the reply is there.
+        self.shared.publish_reply(number, None);
         (&*self.socket).write_all(&self.out).is_ok()
     }
 
@@ -195,13 +280,17 @@ impl Host {
             Err(e) => return Ok(Outcome::Failed(e.to_string())),
         };
         let socket = self.socket.clone();
+        let shared = self.shared.clone();
         slave.forward_log(Box::new(move |m| {
             let mut buf = Vec::new();
             let mut e = Enc::frame(&mut buf, FRAME_LOG);
             e.log(m);
             e.finish();
-            // A parent that is gone ends this process at the next read.
-            let _ = (&*socket).write_all(&buf);
+            // Counted once written whole, so that the parent reads only whole frames.
+            // A parent that is gone ends this process at the next wait.
+            if (&*socket).write_all(&buf).is_ok() {
+                shared.logged();
+            }
         }));
         self.slave = Some(slave);
         Ok(Outcome::Ok)

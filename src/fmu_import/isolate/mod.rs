@@ -1,15 +1,21 @@
 //! An FMU instance in a child process: [`HostProxy`] starts the Spindle executable in
 //! its host mode ([`host`]), which loads the FMU from the directory this process
-//! unpacked it to and instantiates it, and forwards every FMI call over a Unix socket
-//! ([`protocol`]). Each call has a time limit, kept here in the parent: a host that does
-//! not answer in time is killed. A host that dies or is killed turns the call into a
-//! [`CallError`] with `crash` set (how it ended: the signal or exit status), the
-//! simulation time and the last messages the FMU logged; the host is always reaped, and
-//! killed when the proxy is dropped. The kernel kills the host should Spindle itself
+//! unpacked it to and instantiates it, and forwards every FMI call to it ([`protocol`])
+//! through memory both processes share ([`shared`]), the calls that only set values
+//! batched with the next call that waits, so that one exchange carries what a solver
+//! step needs; a Unix socket carries the greeting, the FMU's log messages and messages
+//! too large for the shared areas. Each call has a time limit, kept here in the parent:
+//! a host that does not answer in time is killed. A host that dies or is killed turns
+//! the call into a [`CallError`] with `crash` set (how it ended: the signal or exit
+//! status), the simulation time and the last messages the FMU logged; the host is
+//! always reaped, and killed when the proxy is dropped. The kernel kills the host should Spindle itself
 //! die (`PR_SET_PDEATHSIG`), so no host outlives its parent.
 
+mod calls;
 pub mod host;
 pub mod protocol;
+pub mod shared;
+mod transport;
 
 use std::cell::{Cell, RefCell};
 use std::collections::VecDeque;
@@ -21,15 +27,12 @@ use std::process::{Child, Command, ExitStatus, Stdio};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use spindle_fmi::import::{
-    CallError, EventInfo, Fmu, Interface, LogMessage, StepRequest, LOG_KEPT,
-};
+use spindle_fmi::import::{CallError, Fmu, Interface, LogMessage, LOG_KEPT};
 use spindle_fmi::tempdir::TempDir;
 use spindle_fmi::types::fmi2Status;
 
-use protocol::{
-    Dec, Enc, Malformed, Op, FRAME_LOG, FRAME_REPLY, HELLO, MAX_FRAME, REPLY_CALL_ERROR, REPLY_OK,
-};
+use protocol::{Dec, Enc, Malformed, Op, HELLO, REPLY_CALL_ERROR, REPLY_OK};
+use shared::{Shared, CAPACITY};
 
 /// The environment variable naming the Spindle executable to start as FMU host, for
 /// programs other than `spindle` itself that use isolation (tests, the FMU runtime
@@ -73,6 +76,12 @@ fn host_executable() -> Result<PathBuf, String> {
 pub struct HostProxy {
     child: RefCell<Option<Child>>,
     socket: UnixStream,
+    shared: Shared,
+    /// The frames of the calls not awaited since the last exchange, sent with the next
+    /// call that waits.
+    batch: RefCell<Vec<u8>>,
+    /// How many log frames were read from the socket.
+    logs_read: Cell<u32>,
     fmu: String,
     name: String,
     interface: Interface,
@@ -103,6 +112,9 @@ enum Received {
 /// At most this many calls in a row are sent without waiting for their results.
 const MAX_UNAWAITED: usize = 64;
 
+/// How often a wait for the host checks that it still runs.
+const ALIVE_CHECK: Duration = Duration::from_millis(5);
+
 /// How receiving a reply failed.
 enum Lost {
     TimedOut,
@@ -123,23 +135,37 @@ impl HostProxy {
         let exe = host_executable()?;
         let (ours, theirs) = UnixStream::pair()
             .map_err(|e| format!("cannot create the socket to an FMU host: {e}"))?;
+        let (shared, shared_fd) = Shared::create()
+            .map_err(|e| format!("cannot create the memory shared with an FMU host: {e}"))?;
         // The FMU's own prints to standard output go to Spindle's standard error, so
         // that they never mix with results written to standard output.
         let stdout = std::os::fd::AsFd::as_fd(&std::io::stderr())
             .try_clone_to_owned()
             .map(Stdio::from)
             .unwrap_or_else(|_| Stdio::null());
-        let child = Command::new(&exe)
+        let mut command = Command::new(&exe);
+        command
             .arg(HOST_COMMAND)
             .arg(std::process::id().to_string())
+            .arg(shared_fd.as_raw_fd().to_string())
             .stdin(Stdio::from(OwnedFd::from(theirs)))
             .stdout(stdout)
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::inherit());
+        inherit_in_child(&mut command, &shared_fd);
+        let child = command
             .spawn()
             .map_err(|e| format!("cannot start {} as FMU host: {e}", exe.display()))?;
+        // The child has its own descriptors of the socket and the area now: this side
+        // closes its copies (the command holds the socket's), so that the child's end
+        // closes when the child ends, and keeps only the mapping.
+        drop(command);
+        drop(shared_fd);
         let proxy = HostProxy {
             child: RefCell::new(Some(child)),
             socket: ours,
+            shared,
+            batch: RefCell::new(Vec::new()),
+            logs_read: Cell::new(0),
             fmu: fmu.source.display().to_string(),
             name: name.to_string(),
             interface,
@@ -214,136 +240,13 @@ impl HostProxy {
         self.log.borrow_mut().drain(..).collect()
     }
 
-    /// Reads exactly `buf.len()` bytes before `deadline`.
-    fn read_until(&self, deadline: Instant, buf: &mut [u8]) -> Result<(), Lost> {
-        let mut got = 0;
-        while got < buf.len() {
-            // What has arrived is taken without waiting (no poll for the rest of a
-            // frame whose start was read).
-            // SAFETY: the pointer and length describe the unread rest of `buf`.
-            let n = unsafe {
-                libc::recv(
-                    self.socket.as_raw_fd(),
-                    buf[got..].as_mut_ptr().cast(),
-                    buf.len() - got,
-                    libc::MSG_DONTWAIT,
-                )
-            };
-            if n > 0 {
-                got += n as usize;
-                continue;
-            }
-            if n == 0 {
-                return Err(Lost::Closed);
-            }
-            match std::io::Error::last_os_error().kind() {
-                std::io::ErrorKind::WouldBlock | std::io::ErrorKind::Interrupted => {}
-                _ => return Err(Lost::Closed),
-            }
-            let left = deadline.saturating_duration_since(Instant::now());
-            let mut pfd = libc::pollfd {
-                fd: self.socket.as_raw_fd(),
-                events: libc::POLLIN,
-                revents: 0,
-            };
-            let ms = i32::try_from(left.as_millis()).unwrap_or(i32::MAX);
-            // SAFETY: one valid pollfd for the duration of the call.
-            let ready = unsafe { libc::poll(&mut pfd, 1, ms) };
-            if ready == 0 {
-                return Err(Lost::TimedOut);
-            }
-            if ready < 0
-                && std::io::Error::last_os_error().kind() != std::io::ErrorKind::Interrupted
-            {
-                return Err(Lost::Closed);
-            }
-        }
-        Ok(())
-    }
-
-    /// Sends `frame` before `deadline`. While the host cannot take more (it is busy
-    /// with earlier requests whose results are not awaited and may itself wait for
-    /// this side to read its log messages), the log frames it sent are read.
-    fn send(&self, frame: &[u8], deadline: Instant) -> Result<(), Lost> {
-        let mut sent = 0;
-        while sent < frame.len() {
-            // SAFETY: the pointer and length describe the unsent rest of `frame`;
-            // MSG_NOSIGNAL makes a closed peer an error instead of SIGPIPE.
-            let n = unsafe {
-                libc::send(
-                    self.socket.as_raw_fd(),
-                    frame[sent..].as_ptr().cast(),
-                    frame.len() - sent,
-                    libc::MSG_NOSIGNAL | libc::MSG_DONTWAIT,
-                )
-            };
-            if n >= 0 {
-                sent += n as usize;
-                continue;
-            }
-            match std::io::Error::last_os_error().kind() {
-                std::io::ErrorKind::Interrupted => {}
-                std::io::ErrorKind::WouldBlock => self.wait_writable(deadline)?,
-                _ => return Err(Lost::Closed),
-            }
-        }
-        Ok(())
-    }
-
-    /// Waits until the socket takes more bytes, reading the host's log frames meanwhile.
-    fn wait_writable(&self, deadline: Instant) -> Result<(), Lost> {
-        let left = deadline.saturating_duration_since(Instant::now());
-        let mut pfd = libc::pollfd {
-            fd: self.socket.as_raw_fd(),
-            events: libc::POLLIN | libc::POLLOUT,
-            revents: 0,
-        };
-        let ms = i32::try_from(left.as_millis()).unwrap_or(i32::MAX);
-        // SAFETY: one valid pollfd for the duration of the call.
-        match unsafe { libc::poll(&mut pfd, 1, ms) } {
-            0 => Err(Lost::TimedOut),
-            r if r < 0 => Ok(()),
-            _ if pfd.revents & libc::POLLIN != 0 => {
-                let mut frame = Vec::new();
-                match self.receive(deadline, &mut frame)? {
-                    Received::Log => Ok(()),
-                    Received::Reply => Err(Lost::Malformed("a reply nobody waited for".into())),
-                }
-            }
-            _ => Ok(()),
-        }
-    }
-
-    /// Reads one frame into `frame`; a log frame is kept (and echoed) at once.
-    fn receive(&self, deadline: Instant, frame: &mut Vec<u8>) -> Result<Received, Lost> {
-        let mut len = [0u8; 4];
-        self.read_until(deadline, &mut len)?;
-        let n = u32::from_le_bytes(len) as usize;
-        if n == 0 || n > MAX_FRAME {
-            return Err(Lost::Malformed(format!("a frame of {n} bytes")));
-        }
-        frame.resize(n, 0);
-        self.read_until(deadline, frame)?;
-        let mut d = Dec::new(frame);
-        match d.u8() {
-            Ok(FRAME_LOG) => {
-                let m = d.log().map_err(|m| Lost::Malformed(m.0))?;
-                self.logged(m);
-                Ok(Received::Log)
-            }
-            Ok(FRAME_REPLY) => Ok(Received::Reply),
-            _ => Err(Lost::Malformed("an unknown frame".into())),
-        }
-    }
-
-    /// Sends FMI call `op` without waiting for its result: an error it returns comes
-    /// back with the next call that waits (the host skips the calls in between, as an
-    /// importer stops at the first error). At most [`MAX_UNAWAITED`] in a row.
+    /// Queues FMI call `op` without waiting for its result: it goes to the host with
+    /// the next call that waits, which the host makes after it, and an error it returns
+    /// comes back with that call (the host skips the calls in between, as an importer
+    /// stops at the first error). At most [`MAX_UNAWAITED`] in a row, and no more than
+    /// the shared area holds: beyond, the call waits itself.
     fn post(&self, op: Op, args: impl FnOnce(&mut Enc)) -> Result<(), CallError> {
         self.read_ahead.borrow_mut().take();
-        if self.unawaited.borrow().len() >= MAX_UNAWAITED {
-            return self.call(op, args, |_| Ok(()));
-        }
         if let Some(how) = self.ended.borrow().as_ref() {
             return Err(self.error(op, format!("the FMU host ended earlier: {how}")));
         }
@@ -351,10 +254,18 @@ impl HostProxy {
         let mut e = Enc::frame(&mut out, op as u8 | protocol::UNAWAITED);
         args(&mut e);
         e.finish();
-        let sent = self.send(&out, Instant::now() + self.timeout);
-        drop(out);
+        let full = self.unawaited.borrow().len() >= MAX_UNAWAITED
+            || self.batch.borrow().len() + out.len() > CAPACITY;
+        if full {
+            // Sent as the awaited call of its batch (the flag cleared).
+            out[4] &= !protocol::UNAWAITED;
+            self.batch.borrow_mut().extend_from_slice(&out);
+            drop(out);
+            return self.await_batch(op, |_| Ok(()));
+        }
+        self.batch.borrow_mut().extend_from_slice(&out);
         self.unawaited.borrow_mut().push(op);
-        sent.map_err(|l| self.lost(op, l))
+        Ok(())
     }
 
     /// Makes FMI call `op`: sends it with the arguments `args` writes, collects the log
@@ -369,35 +280,36 @@ impl HostProxy {
         if let Some(how) = self.ended.borrow().as_ref() {
             return Err(self.error(op, format!("the FMU host ended earlier: {how}")));
         }
-        let deadline = Instant::now() + self.timeout;
         {
             let mut out = self.out.borrow_mut();
             let mut e = Enc::frame(&mut out, op as u8);
             args(&mut e);
             e.finish();
-            if let Err(l) = self.send(&out, deadline) {
-                drop(out);
-                return Err(self.lost(op, l));
-            }
+            self.batch.borrow_mut().extend_from_slice(&out);
         }
-        let mut reply = self.reply.borrow_mut();
-        loop {
-            match self.receive(deadline, &mut reply) {
-                Ok(Received::Log) => continue,
-                Ok(Received::Reply) => {}
-                Err(l) => {
-                    drop(reply);
-                    return Err(self.lost(op, l));
-                }
-            }
-            let mut d = Dec::new(&reply[1..]);
-            let outcome = self.outcome(op, &mut d, read);
-            drop(reply);
-            self.unawaited.borrow_mut().clear();
-            return match outcome {
-                Ok(r) => r,
-                Err(m) => Err(self.lost(op, Lost::Malformed(m.0))),
-            };
+        self.await_batch(op, read)
+    }
+
+    /// Sends the batch, whose last frame is call `op`, and decodes the reply to it.
+    fn await_batch<R>(
+        &self,
+        op: Op,
+        read: impl FnOnce(&mut Dec) -> Result<R, Malformed>,
+    ) -> Result<R, CallError> {
+        let deadline = Instant::now() + self.timeout;
+        let exchanged = self.exchange(deadline);
+        self.batch.borrow_mut().clear();
+        if let Err(l) = exchanged {
+            return Err(self.lost(op, l));
+        }
+        let reply = self.reply.borrow();
+        let mut d = Dec::new(&reply[1..]);
+        let outcome = self.outcome(op, &mut d, read);
+        drop(reply);
+        self.unawaited.borrow_mut().clear();
+        match outcome {
+            Ok(r) => r,
+            Err(m) => Err(self.lost(op, Lost::Malformed(m.0))),
         }
     }
 
@@ -477,6 +389,7 @@ impl HostProxy {
             ),
         };
         let ended = self.reap(kill);
+        self.drain_logs();
         let mut crash = if kill {
             cause
         } else {
@@ -535,9 +448,29 @@ impl HostProxy {
 
 impl Drop for HostProxy {
     fn drop(&mut self) {
-        // Closing the socket ends the host's loop: it frees the instance and exits.
+        // The calls still queued are made, then the host frees the instance and exits.
+        if self.ended.borrow().is_none() {
+            self.shared.publish_closing(&self.batch.borrow());
+        }
         let _ = self.socket.shutdown(std::net::Shutdown::Both);
         self.reap(false);
+    }
+}
+
+/// Makes the shared area's descriptor (close-on-exec, so that no other child started
+/// meanwhile gets it) survive into this one child's program.
+fn inherit_in_child(command: &mut Command, fd: &OwnedFd) {
+    use std::os::unix::process::CommandExt;
+    let fd = fd.as_raw_fd();
+    // SAFETY: the closure runs in the forked child before exec and calls only fcntl
+    // (async-signal-safe) on a descriptor the child inherited; it allocates nothing.
+    unsafe {
+        command.pre_exec(move || {
+            if libc::fcntl(fd, libc::F_SETFD, 0) == -1 {
+                return Err(std::io::Error::last_os_error());
+            }
+            Ok(())
+        });
     }
 }
 
@@ -559,241 +492,5 @@ fn describe(status: ExitStatus) -> String {
     match status.code() {
         Some(c) => format!("exited with status {c}"),
         None => "ended".into(),
-    }
-}
-
-/// The calls of [`spindle_fmi::import::Slave`], each one request to the host.
-impl HostProxy {
-    fn unit(&self, op: Op, args: impl FnOnce(&mut Enc)) -> Result<(), CallError> {
-        self.call(op, args, |_| Ok(()))
-    }
-    pub fn setup_experiment(
-        &self,
-        tol: Option<f64>,
-        start: f64,
-        stop: Option<f64>,
-    ) -> Result<(), CallError> {
-        self.time.set(Some(start));
-        self.unit(Op::SetupExperiment, |e| {
-            e.opt_f64(tol).f64(start).opt_f64(stop);
-        })
-    }
-    pub fn enter_initialization_mode(&self) -> Result<(), CallError> {
-        self.unit(Op::EnterInitializationMode, |_| {})
-    }
-    pub fn exit_initialization_mode(&self) -> Result<(), CallError> {
-        self.unit(Op::ExitInitializationMode, |_| {})
-    }
-    pub fn terminate(&self) -> Result<(), CallError> {
-        self.unit(Op::Terminate, |_| {})
-    }
-    pub fn reset(&self) -> Result<(), CallError> {
-        self.unit(Op::Reset, |_| {})
-    }
-    /// The Real variables read after every step: the host reads them right after
-    /// `fmi2DoStep` and sends them with its reply, so that reading them next costs no
-    /// second round trip (the FMU sees the same calls, in the same order).
-    pub fn read_after_steps(&self, vrs: &[u32]) {
-        *self.after_steps.borrow_mut() = vrs.to_vec();
-    }
-    /// The values read ahead after the last step, if any.
-    fn take_read_ahead(&self, d: &mut Dec) -> Result<(), Malformed> {
-        let values = if d.bool()? { Some(d.f64s()?) } else { None };
-        *self.read_ahead.borrow_mut() = values;
-        Ok(())
-    }
-    pub fn do_step(&self, t: f64, h: f64) -> Result<fmi2Status, CallError> {
-        self.time.set(Some(t));
-        let after = self.after_steps.borrow().clone();
-        let s = self.call(
-            Op::DoStep,
-            |e| {
-                e.f64(t).f64(h).u32s(&after);
-            },
-            |d| {
-                let s = d.i32().map(fmi2Status)?;
-                self.take_read_ahead(d)?;
-                Ok(s)
-            },
-        )?;
-        self.time.set(Some(t + h));
-        Ok(s)
-    }
-    pub fn do_step_or_terminate(&self, t: f64, h: f64) -> Result<Option<f64>, CallError> {
-        self.time.set(Some(t));
-        let after = self.after_steps.borrow().clone();
-        let last = self.call(
-            Op::DoStepOrTerminate,
-            |e| {
-                e.f64(t).f64(h).u32s(&after);
-            },
-            |d| {
-                let last = d.opt_f64()?;
-                self.take_read_ahead(d)?;
-                Ok(last)
-            },
-        )?;
-        self.time.set(Some(last.unwrap_or(t + h)));
-        Ok(last)
-    }
-    pub fn get_real(&self, vrs: &[u32]) -> Result<Vec<f64>, CallError> {
-        let mut out = vec![0.0; vrs.len()];
-        self.get_real_into(vrs, &mut out).map(|_| out)
-    }
-    pub fn get_real_into(&self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallError> {
-        let ahead = self.read_ahead.borrow_mut().take();
-        if let Some(values) = ahead {
-            if values.len() == out.len() && *self.after_steps.borrow() == vrs {
-                out.copy_from_slice(&values);
-                return Ok(());
-            }
-        }
-        self.call(
-            Op::GetReal,
-            |e| {
-                e.u32s(vrs);
-            },
-            |d| d.f64s_into(out),
-        )
-    }
-    pub fn set_real(&self, vrs: &[u32], values: &[f64]) -> Result<(), CallError> {
-        self.post(Op::SetReal, |e| {
-            e.u32s(vrs).f64s(values);
-        })
-    }
-    pub fn get_integer(&self, vrs: &[u32]) -> Result<Vec<i32>, CallError> {
-        self.call(
-            Op::GetInteger,
-            |e| {
-                e.u32s(vrs);
-            },
-            |d| d.i32s(),
-        )
-    }
-    pub fn set_integer(&self, vrs: &[u32], values: &[i32]) -> Result<(), CallError> {
-        self.post(Op::SetInteger, |e| {
-            e.u32s(vrs).i32s(values);
-        })
-    }
-    pub fn get_boolean(&self, vrs: &[u32]) -> Result<Vec<bool>, CallError> {
-        self.call(
-            Op::GetBoolean,
-            |e| {
-                e.u32s(vrs);
-            },
-            |d| d.bools(),
-        )
-    }
-    pub fn set_boolean(&self, vrs: &[u32], values: &[bool]) -> Result<(), CallError> {
-        self.post(Op::SetBoolean, |e| {
-            e.u32s(vrs).bools(values);
-        })
-    }
-    pub fn set_string(&self, vrs: &[u32], values: &[&str]) -> Result<(), CallError> {
-        self.post(Op::SetString, |e| {
-            e.u32s(vrs).u32(values.len() as u32);
-            for v in values {
-                e.str(v);
-            }
-        })
-    }
-    pub fn enter_event_mode(&self) -> Result<(), CallError> {
-        self.unit(Op::EnterEventMode, |_| {})
-    }
-    pub fn enter_continuous_time_mode(&self) -> Result<(), CallError> {
-        self.unit(Op::EnterContinuousTimeMode, |_| {})
-    }
-    pub fn new_discrete_states(&self) -> Result<EventInfo, CallError> {
-        self.call(
-            Op::NewDiscreteStates,
-            |_| {},
-            |d| {
-                Ok(EventInfo {
-                    new_discrete_states_needed: d.bool()?,
-                    terminate_simulation: d.bool()?,
-                    nominals_of_continuous_states_changed: d.bool()?,
-                    values_of_continuous_states_changed: d.bool()?,
-                    next_event_time: d.opt_f64()?,
-                })
-            },
-        )
-    }
-    pub fn completed_integrator_step(&self) -> Result<StepRequest, CallError> {
-        self.call(
-            Op::CompletedIntegratorStep,
-            |_| {},
-            |d| {
-                Ok(StepRequest {
-                    enter_event_mode: d.bool()?,
-                    terminate_simulation: d.bool()?,
-                })
-            },
-        )
-    }
-    pub fn set_time(&self, t: f64) -> Result<(), CallError> {
-        self.time.set(Some(t));
-        self.post(Op::SetTime, |e| {
-            e.f64(t);
-        })
-    }
-    pub fn set_continuous_states(&self, x: &[f64]) -> Result<(), CallError> {
-        self.post(Op::SetContinuousStates, |e| {
-            e.f64s(x);
-        })
-    }
-    fn get_vector(&self, op: Op, out: &mut [f64]) -> Result<(), CallError> {
-        let n = u32::try_from(out.len()).unwrap_or(u32::MAX);
-        self.call(
-            op,
-            |e| {
-                e.u32(n);
-            },
-            |d| d.f64s_into(out),
-        )
-    }
-    pub fn get_derivatives(&self, out: &mut [f64]) -> Result<(), CallError> {
-        self.get_vector(Op::GetDerivatives, out)
-    }
-    pub fn get_event_indicators(&self, out: &mut [f64]) -> Result<(), CallError> {
-        self.get_vector(Op::GetEventIndicators, out)
-    }
-    pub fn get_continuous_states(&self, out: &mut [f64]) -> Result<(), CallError> {
-        self.get_vector(Op::GetContinuousStates, out)
-    }
-    pub fn get_nominals_of_continuous_states(&self, out: &mut [f64]) -> Result<(), CallError> {
-        self.get_vector(Op::GetNominalsOfContinuousStates, out)
-    }
-    pub fn save_state(&self) -> Result<(), CallError> {
-        self.unit(Op::SaveState, |_| {})
-    }
-    pub fn restore_saved_state(&self) -> Result<(), CallError> {
-        self.unit(Op::RestoreSavedState, |_| {})
-    }
-    pub fn serialize_state(&self) -> Result<Vec<u8>, CallError> {
-        self.call(
-            Op::SerializeState,
-            |_| {},
-            |d| d.bytes().map(<[u8]>::to_vec),
-        )
-    }
-    pub fn restore_serialized(&self, bytes: &[u8]) -> Result<(), CallError> {
-        self.unit(Op::RestoreSerialized, |e| {
-            e.bytes(bytes);
-        })
-    }
-    pub fn get_directional_derivative(
-        &self,
-        unknowns: &[u32],
-        knowns: &[u32],
-        dv_known: &[f64],
-        dv_unknown: &mut [f64],
-    ) -> Result<(), CallError> {
-        self.call(
-            Op::GetDirectionalDerivative,
-            |e| {
-                e.u32s(unknowns).u32s(knowns).f64s(dv_known);
-            },
-            |d| d.f64s_into(dv_unknown),
-        )
     }
 }

@@ -1,11 +1,13 @@
-//! The wire format between Spindle and its FMU host process: length-prefixed frames of
-//! little-endian fields over a Unix socket.
+//! The messages between Spindle and its FMU host process: length-prefixed frames of
+//! little-endian fields.
 //!
 //! A frame is `u32 length` then `length` bytes: its kind (one byte) and its fields. The
-//! parent sends requests (an [`Op`] and its arguments); the host answers each with one
-//! reply frame, preceded by a log frame for every message the FMU logged during the
-//! call, sent as it is logged (so a host that dies mid-call has already delivered the
-//! messages before it died). Reals travel as their bits, so values arrive unchanged.
+//! parent sends requests (an [`Op`] and its arguments) in batches through the shared
+//! memory ([`super::shared`]): the calls whose results it does not await, then the one
+//! it awaits, whose reply the host writes back there. A log frame for every message the
+//! FMU logs goes over the socket as it is logged (so a host that dies mid-call has
+//! already delivered the messages before it died). Reals travel as their bits, so
+//! values arrive unchanged.
 
 use spindle_fmi::import::{CallError, LogMessage};
 use spindle_fmi::types::fmi2Status;
@@ -13,7 +15,7 @@ use spindle_fmi::{FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
 
 /// The first bytes the host writes: a process that does not send them is not a
 /// Spindle FMU host (a wrong executable).
-pub const HELLO: &[u8; 16] = b"spindle-fmuhost1";
+pub const HELLO: &[u8; 16] = b"spindle-fmuhost2";
 
 /// A host-to-parent frame: a message the FMU logged.
 pub const FRAME_LOG: u8 = 1;
@@ -147,6 +149,21 @@ pub fn function_name(name: &str) -> &'static str {
         .find(|f| **f == name)
         .copied()
         .unwrap_or("fmi2 (unknown function)")
+}
+
+/// The frames of a batch, in order; a length that overruns the batch is malformed.
+pub fn frames(batch: &[u8]) -> impl Iterator<Item = Result<&[u8], Malformed>> {
+    let mut d = Dec::new(batch);
+    std::iter::from_fn(move || {
+        if d.at == d.b.len() {
+            return None;
+        }
+        let n = match d.u32() {
+            Ok(n) => n as usize,
+            Err(m) => return Some(Err(m)),
+        };
+        Some(d.take(n))
+    })
 }
 
 /// How a reply begins.
@@ -401,6 +418,24 @@ mod tests {
         assert!(d.u8().is_err(), "reading past the end is an error");
         let mut huge = Dec::new(&[0xff, 0xff, 0xff, 0x7f, 1]);
         assert!(huge.f64s().is_err(), "a length beyond the frame is refused");
+    }
+
+    #[test]
+    fn a_batch_splits_into_its_frames_and_an_overrunning_length_is_malformed() {
+        let mut batch = Vec::new();
+        for kind in [3u8, 4] {
+            let mut frame = Vec::new();
+            let mut e = Enc::frame(&mut frame, kind);
+            e.f64(1.5);
+            e.finish();
+            batch.extend_from_slice(&frame);
+        }
+        let got: Vec<_> = frames(&batch).collect::<Result<_, _>>().unwrap();
+        assert_eq!(got.len(), 2);
+        assert_eq!((got[0][0], got[1][0], got[1].len()), (3, 4, 9));
+        batch.extend_from_slice(&[200, 0, 0, 0, 1]);
+        let last = frames(&batch).last().unwrap();
+        assert!(last.is_err(), "{last:?}");
     }
 
     #[test]
