@@ -151,18 +151,19 @@ pub fn function_name(name: &str) -> &'static str {
         .unwrap_or("fmi2 (unknown function)")
 }
 
-/// The frames of a batch, in order; a length that overruns the batch is malformed.
+/// The frames of a batch, in order; a length that overruns the batch is malformed and
+/// ends it.
 pub fn frames(batch: &[u8]) -> impl Iterator<Item = Result<&[u8], Malformed>> {
     let mut d = Dec::new(batch);
     std::iter::from_fn(move || {
         if d.at == d.b.len() {
             return None;
         }
-        let n = match d.u32() {
-            Ok(n) => n as usize,
-            Err(m) => return Some(Err(m)),
-        };
-        Some(d.take(n))
+        let frame = d.u32().and_then(|n| d.take(n as usize));
+        if frame.is_err() {
+            d.at = d.b.len();
+        }
+        Some(frame)
     })
 }
 
@@ -434,8 +435,9 @@ mod tests {
         assert_eq!(got.len(), 2);
         assert_eq!((got[0][0], got[1][0], got[1].len()), (3, 4, 9));
         batch.extend_from_slice(&[200, 0, 0, 0, 1]);
-        let last = frames(&batch).last().unwrap();
-        assert!(last.is_err(), "{last:?}");
+        let all: Vec<_> = frames(&batch).collect();
+        assert_eq!(all.len(), 3, "the malformed frame ends the batch");
+        assert!(all[2].is_err(), "{:?}", all[2]);
     }
 
     #[test]
