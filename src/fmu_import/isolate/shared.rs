@@ -315,6 +315,7 @@ impl Bell<'_> {
         alive: &mut dyn FnMut() -> bool,
     ) -> Result<u32, Waited> {
         let spin_end = Instant::now() + SPIN;
+        let mut rounds = 0u32;
         loop {
             for _ in 0..64 {
                 let v = self.value();
@@ -325,6 +326,16 @@ impl Bell<'_> {
             }
             if Instant::now() >= spin_end {
                 break;
+            }
+            rounds += 1;
+            if rounds > 8 {
+                // Past the first microseconds the core is offered to others: the other
+                // side may be waiting for this very core, which a pure spin would hold
+                // until it is preempted.
+                // SAFETY: sched_yield has no preconditions.
+                unsafe {
+                    libc::sched_yield();
+                }
             }
         }
         loop {
