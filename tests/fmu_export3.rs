@@ -308,3 +308,85 @@ fn fmi3_low_level_api_through_fmpy() {
         let _ = std::fs::remove_dir_all(&dir);
     }
 }
+
+/// `export --fmi 3 --check` reads the 3.0 export as an importer would: the 75 functions
+/// of the standard's `fmi3Functions.h` (the list agrees with what the Reference FMUs'
+/// 3.0 binaries export), the 3.0 description, every settable parameter set, initialised
+/// and read back through the 3.0 API; a binary that lacks functions fails, naming them.
+#[test]
+fn export_check_covers_fmi3() {
+    let dir = scratch("export3-check");
+    let rig = model("tests/models/fmu_test_rig.mo");
+    let out = dir.join("rig3.fmu");
+    let o = spindle_ok(&[
+        "export",
+        &rig,
+        "--fmi",
+        "3",
+        "-o",
+        out.to_str().unwrap(),
+        "--check",
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("exports all 75 FMI 3.0 functions"), "{err}");
+    assert!(err.contains("reads as FMI 3.0"), "{err}");
+    let xml = spindle_fmi::archive::read_entry(&out, "modelDescription.xml").unwrap();
+    let (md, _) = spindle_fmi::description3::from_xml3(std::str::from_utf8(&xml).unwrap()).unwrap();
+    let settable = md
+        .variables
+        .iter()
+        .filter(|v| v.causality == spindle_fmi::description::Causality::Parameter)
+        .count();
+    assert!(settable > 0);
+    assert!(
+        err.contains(&format!(
+            "all {settable} settable parameters were set, initialised and read back unchanged"
+        )),
+        "{err}"
+    );
+
+    // The list itself, against an independent 3.0 binary.
+    let reference =
+        std::path::Path::new(WORKSPACE).join("tests/data/fmus/reference-fmus-3/BouncingBall.fmu");
+    let so = spindle_fmi::archive::read_entry(&reference, "binaries/x86_64-linux/BouncingBall.so")
+        .unwrap();
+    let mut exported: Vec<String> = spindle_fmi::elf::inspect(&so)
+        .unwrap()
+        .exported_functions
+        .into_iter()
+        .filter(|f| f.starts_with("fmi3"))
+        .collect();
+    exported.sort();
+    let mut listed: Vec<String> = spindle_fmi::FMI3_FUNCTIONS
+        .iter()
+        .map(|f| f.to_string())
+        .collect();
+    listed.sort();
+    assert_eq!(listed, exported);
+
+    // A binary without the 3.0 functions (the FMI 2.0 Reference BouncingBall's) in place
+    // of the export's fails the check, naming what is missing.
+    let mut entries = spindle_fmi::archive::read_all(&out).unwrap();
+    let stub = spindle_fmi::archive::read_entry(
+        &std::path::Path::new(WORKSPACE).join("tests/data/fmus/reference-fmus/BouncingBall.fmu"),
+        "binaries/linux64/BouncingBall.so",
+    )
+    .unwrap();
+    for e in &mut entries {
+        if e.path.starts_with("binaries/") {
+            e.data = stub.clone(); // an FMI 2.0 binary: no fmi3 function at all
+        }
+    }
+    let broken = dir.join("broken3.fmu");
+    spindle_fmi::archive::pack(&broken, &entries).unwrap();
+    let report = spindle::fmu::check::check(&broken, &dir.join("scratch"));
+    assert!(
+        report
+            .failures
+            .iter()
+            .any(|f| f.contains("binaries/x86_64-linux/rig3.so")
+                && f.contains("does not export fmi3GetVersion")),
+        "{report:?}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -34,6 +34,7 @@ pub mod uri;
 
 pub use description::ModelDescription;
 pub use types::{FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
+pub use types3::FMI3_FUNCTIONS;
 
 /// The FMI platform folder of binaries for this build (`binaries/<PLATFORM>/`).
 pub const PLATFORM: &str = if cfg!(all(target_os = "linux", target_pointer_width = "64")) {

@@ -52,9 +52,10 @@ pub struct ExportArgs {
     /// inputs and outputs), e.g. `Sensors.EddyCurrent`.
     #[arg(long, value_name = "CLASS")]
     pub block: Option<String>,
-    /// After writing, check the FMU as an importer would: the 34 functions exported,
-    /// the glibc versions the binary needs, modelDescription.xml against the FMI 2.0
-    /// rules, and every settable parameter set, initialised and read back.
+    /// After writing, check the FMU as an importer would: the functions the standard
+    /// requires exported (34 + 10 for FMI 2.0, 75 for FMI 3.0), the glibc versions the
+    /// binary needs, modelDescription.xml against the version's rules, and every
+    /// settable parameter set, initialised and read back.
     #[arg(long)]
     pub check: bool,
     /// FMI version of the FMU: 2 (FMI 2.0) or 3 (FMI 3.0: vector ports and parameter
@@ -88,11 +89,6 @@ pub fn run(a: ExportArgs) -> Result<(), CliError> {
     } else {
         Source::File(a.file.clone().expect("clap requires FILE without --block"))
     };
-    if a.check && a.fmi == 3 {
-        return Err(CliError::Usage(
-            "--check reads FMI 2.0 FMUs only; check an FMI 3.0 export with fmpy (fmpy.validate_fmu)".into(),
-        ));
-    }
     if out.extension().and_then(|e| e.to_str()) == Some("fmu") {
         super::output::prepare_file("-o", &out)?;
     }

@@ -1,15 +1,26 @@
 //! `spindle export --check`: an exported FMU checked as an importer would check it,
 //! from the archive alone — the binary's exports, the glibc it needs and its debug
 //! information (read from the ELF file), `modelDescription.xml` against the FMI 2.0
-//! rules, and every settable parameter set, initialised and read back through the
-//! binary's C interface.
+//! rules (an FMI 3.0 one is read by the 3.0 reader, whose checks it must pass), and
+//! every settable parameter set, initialised and read back through the binary's C
+//! interface. Both FMI versions.
 
 use std::path::{Path, PathBuf};
 
 use spindle_fmi::description::{Causality, ScalarVariable, VariableType};
 use spindle_fmi::elf::{self, GLIBC_BASELINE};
 use spindle_fmi::import::{Fmu, Slave};
-use spindle_fmi::{archive, ModelDescription, FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS};
+use spindle_fmi::{
+    archive, ModelDescription, FMI2_CS_FUNCTIONS, FMI2_ME_FUNCTIONS, FMI3_FUNCTIONS,
+};
+
+/// The FMI version of the description, which decides the rules, the binaries folder
+/// and the functions the binary must export.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Version {
+    Fmi2,
+    Fmi3,
+}
 
 /// The findings: `failures` make the FMU unusable for some importer; `warnings` limit
 /// where it runs (an older Linux, a size budget).
@@ -32,26 +43,29 @@ impl Report {
 /// Checks the FMU at `fmu`, unpacking it under `scratch` (removed afterwards).
 pub fn check(fmu: &Path, scratch: &Path) -> Report {
     let mut r = Report::default();
-    let md = match description(fmu) {
-        Ok(md) => md,
+    let (md, version) = match description(fmu) {
+        Ok(d) => d,
         Err(e) => {
             r.failures.push(e);
             return r;
         }
     };
-    r.outcome(rules(&md));
+    r.outcome(rules(&md, version));
     let id = md
         .co_simulation
         .as_ref()
         .map(|cs| cs.model_identifier.clone())
         .unwrap_or_default();
-    let binary = format!(
-        "binaries/{}/{id}.{}",
-        spindle_fmi::PLATFORM,
-        spindle_fmi::LIB_EXTENSION
-    );
+    let platform = match version {
+        Version::Fmi2 => spindle_fmi::PLATFORM,
+        Version::Fmi3 => spindle_fmi::import3::PLATFORM3,
+    };
+    let binary = format!("binaries/{platform}/{id}.{}", spindle_fmi::LIB_EXTENSION);
     match archive::read_entry(fmu, &binary) {
-        Ok(bytes) => binary_checks(&binary, &bytes, md.model_exchange.is_some(), &mut r),
+        Ok(bytes) => {
+            let required = required_functions(version, md.model_exchange.is_some());
+            binary_checks(&binary, &bytes, &required, &mut r)
+        }
         Err(e) => r.failures.push(format!("{binary}: {e}")),
     }
     if r.failures.is_empty() {
@@ -61,15 +75,38 @@ pub fn check(fmu: &Path, scratch: &Path) -> Report {
     r
 }
 
-fn description(fmu: &Path) -> Result<ModelDescription, String> {
+fn description(fmu: &Path) -> Result<(ModelDescription, Version), String> {
     let xml = archive::read_entry(fmu, "modelDescription.xml")
         .map_err(|e| format!("modelDescription.xml: {e}"))?;
     let text =
         std::str::from_utf8(&xml).map_err(|_| "modelDescription.xml is not UTF-8".to_string())?;
-    ModelDescription::from_xml(text).map_err(|e| format!("modelDescription.xml: {e}"))
+    let bad = |e: &dyn std::fmt::Display| format!("modelDescription.xml: {e}");
+    match spindle_fmi::description3::fmi_version(text)
+        .map_err(|e| bad(&e))?
+        .as_str()
+    {
+        "2.0" => Ok((
+            ModelDescription::from_xml(text).map_err(|e| bad(&e))?,
+            Version::Fmi2,
+        )),
+        v if v.starts_with("3.") => {
+            let (md, _) = spindle_fmi::description3::from_xml3(text).map_err(|e| bad(&e))?;
+            Ok((md, Version::Fmi3))
+        }
+        v => Err(format!(
+            "modelDescription.xml: fmiVersion {v:?} is neither 2.0 nor 3.x"
+        )),
+    }
 }
 
-fn rules(md: &ModelDescription) -> Result<String, String> {
+fn rules(md: &ModelDescription, version: Version) -> Result<String, String> {
+    if version == Version::Fmi3 {
+        // The 3.0 reader refuses what breaks its rules; the 2.0 rules do not apply.
+        return Ok(format!(
+            "modelDescription.xml reads as FMI 3.0 ({} variables)",
+            md.variables.len()
+        ));
+    }
     let problems = md.check();
     if problems.is_empty() {
         Ok(format!(
@@ -84,7 +121,31 @@ fn rules(md: &ModelDescription) -> Result<String, String> {
     }
 }
 
-fn binary_checks(name: &str, bytes: &[u8], model_exchange: bool, r: &mut Report) {
+/// The functions the binary must export, with how the finding names them.
+fn required_functions(version: Version, model_exchange: bool) -> (Vec<&'static str>, String) {
+    match version {
+        Version::Fmi2 => {
+            let mut f: Vec<&str> = FMI2_CS_FUNCTIONS.to_vec();
+            let mut what = "all 34 FMI 2.0 Co-Simulation functions".to_string();
+            if model_exchange {
+                f.extend(FMI2_ME_FUNCTIONS);
+                what.push_str(" and the 10 of Model Exchange");
+            }
+            (f, what)
+        }
+        Version::Fmi3 => (
+            FMI3_FUNCTIONS.to_vec(),
+            "all 75 FMI 3.0 functions".to_string(),
+        ),
+    }
+}
+
+fn binary_checks(
+    name: &str,
+    bytes: &[u8],
+    (required, what): &(Vec<&'static str>, String),
+    r: &mut Report,
+) {
     let info = match elf::inspect(bytes) {
         Ok(i) => i,
         Err(e) => {
@@ -92,26 +153,13 @@ fn binary_checks(name: &str, bytes: &[u8], model_exchange: bool, r: &mut Report)
             return;
         }
     };
-    let me_functions: &[&str] = if model_exchange {
-        &FMI2_ME_FUNCTIONS
-    } else {
-        &[]
-    };
-    let missing: Vec<&str> = FMI2_CS_FUNCTIONS
+    let missing: Vec<&str> = required
         .iter()
-        .chain(me_functions)
         .copied()
         .filter(|f| !info.exported_functions.iter().any(|e| e == f))
         .collect();
     r.outcome(if missing.is_empty() {
-        Ok(format!(
-            "{name} exports all 34 FMI 2.0 Co-Simulation functions{}",
-            if model_exchange {
-                " and the 10 of Model Exchange"
-            } else {
-                ""
-            }
-        ))
+        Ok(format!("{name} exports {what}"))
     } else {
         Err(format!("{name} does not export {}", missing.join(", ")))
     });
