@@ -212,3 +212,76 @@ fn feedthrough_records_every_numeric_type_in_both_interfaces() {
         );
     }
 }
+
+/// The last row of a result file.
+fn last_row(csv: &Path) -> (Vec<String>, Vec<f64>) {
+    let (header, rows) = read_csv(csv);
+    (header, rows.last().cloned().unwrap_or_default())
+}
+
+/// FMI 3.0 FMUs as blocks of a netlist: `Fmi.CoSimulation` and `Fmi.ModelExchange`
+/// with the 3.0 van der Pol oscillator (parameter `mu` set by modifier) give what
+/// `spindle simulate X.fmu` gives for the FMU on its own, bit for bit, and the Model
+/// Exchange block agrees with the FMI 2.0 build of the same model and with the
+/// oscillator integrated independently (RK4, h = 1e-4: x0(5) = −0.83707745).
+#[test]
+fn fmi3_fmus_run_as_co_simulation_and_model_exchange_blocks() {
+    let dir = scratch("fmi3-blocks");
+    std::fs::copy(reference3("VanDerPol"), dir.join("VanDerPol.fmu")).unwrap();
+    std::fs::copy(
+        Path::new(WORKSPACE).join("tests/data/fmus/reference-fmus/VanDerPol.fmu"),
+        dir.join("VanDerPol2.fmu"),
+    )
+    .unwrap();
+    let block = |name: &str, kind: &str, fmu: &str, extra: &str| {
+        let m = dir.join(format!("{name}.mo"));
+        std::fs::write(
+            &m,
+            format!(
+                "model {name} \"van der Pol as an FMU block\"\n  {kind} vdp(fmu = \"{fmu}\"{extra}, mu = 1) \"the oscillator\";\n  output Real x0(unit = \"1\") \"first state\";\nequation\n  connect(vdp.x0, x0);\n  annotation(experiment(StopTime = 5, Interval = 0.01, Tolerance = 1e-8));\nend {name};\n"
+            ),
+        )
+        .unwrap();
+        let out = dir.join(format!("{name}.csv"));
+        spindle_ok(&[
+            "simulate",
+            m.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        let (h, row) = last_row(&out);
+        row[h.iter().position(|c| c == "x0").unwrap()]
+    };
+    let alone = |args: &[&str]| {
+        let out = dir.join("alone.csv");
+        let fmu = dir.join("VanDerPol.fmu");
+        let mut a = vec![
+            "simulate",
+            fmu.to_str().unwrap(),
+            "--stop",
+            "5",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        a.extend(args);
+        spindle_ok(&a);
+        let (h, row) = last_row(&out);
+        row[h.iter().position(|c| c == "x0").unwrap()]
+    };
+    let cs = block(
+        "Cs3",
+        "Fmi.CoSimulation",
+        "VanDerPol.fmu",
+        ", communicationStep = 0.01",
+    );
+    assert_eq!(cs.to_bits(), alone(&["--step", "0.01"]).to_bits());
+    let me = block("Me3", "Fmi.ModelExchange", "VanDerPol.fmu", "");
+    assert_eq!(
+        me.to_bits(),
+        alone(&["--interface", "me", "--rtol", "1e-8"]).to_bits()
+    );
+    let me2 = block("Me2", "Fmi.ModelExchange", "VanDerPol2.fmu", "");
+    assert!((me - me2).abs() < 1e-9, "3.0 {me} against 2.0 {me2}");
+    assert!((me - -0.837_077_450_3).abs() < 1e-6, "x0(5) = {me}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -277,8 +277,12 @@ impl ModelExchangeBlock {
             .collect();
         let vars = state_variables(md)?;
         let slave = Instance::new(fmu, name, FmiInterface::ModelExchange, false, isolation)?;
+        // FMI 2.0 allows asking for the nominals before initialisation; FMI 3.0 does
+        // not, and an FMU refusing the call may take its instance out of service, so a
+        // 3.0 FMU's nominals come from its description.
         let mut nominals = vec![1.0; vars.len()];
         let fmu_nominals = (!vars.is_empty()
+            && fmu.layout3.is_none()
             && slave
                 .get_nominals_of_continuous_states(&mut nominals)
                 .is_ok())
