@@ -54,7 +54,12 @@ def test_result_equals_the_cli_csv_to_the_last_digit(cli, tmp_path):
     r = spindle.load(MODELS / "first_order.mo").simulate(params={"k": 3}, vars=["y", "lag.*"])
     assert rows[0] == ["time"] + r.names
     table = np.array([[float(x) for x in row] for row in rows[1:]])
-    assert np.array_equal(table[:, 0], r.time)
+    # Times as result tables write them: grid times as their decimals (0.015, where
+    # 3 × 0.005 is 0.015000000000000001), within two units in the last place.
+    from spindle._files import _table_time
+
+    assert np.array_equal(table[:, 0], [_table_time(t) for t in r.time])
+    assert np.all(np.abs(table[:, 0] - r.time) <= 2 * np.spacing(np.abs(r.time)))
     for k, n in enumerate(r.names):
         assert np.array_equal(table[:, k + 1], r[n]), n
 
