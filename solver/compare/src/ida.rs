@@ -64,6 +64,7 @@ mod ffi {
         // SAFETY: IDA hands back the pointer `solve` gave it, alive for the whole solve,
         // and vectors of the length it was created with.
         let c = unsafe { &mut *(problem as *mut Callee<S>) };
+        // SAFETY: y and f are IDA's vectors of length n.
         let (y, f) = unsafe {
             (
                 std::slice::from_raw_parts(y, c.n),
@@ -94,6 +95,7 @@ mod ffi {
         // SAFETY: as in `rhs`; IDA's dense matrix stores n·n contiguous values.
         let c = unsafe { &mut *(problem as *mut Callee<S>) };
         let n = c.n;
+        // SAFETY: y holds n values and the dense matrix n·n contiguous ones.
         let (y, a) = unsafe {
             (
                 std::slice::from_raw_parts(y, n),
@@ -196,6 +198,8 @@ mod ffi {
             .as_ref()
             .expect("the sparse harness is given the pattern");
         let nnz = csc.rowidx.len();
+        // SAFETY: IDA's y holds n values and the CSC matrix's data array nnz, the
+        // pattern it was created with.
         let (y, values) = unsafe {
             (
                 std::slice::from_raw_parts(y, c.n),
