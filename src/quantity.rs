@@ -128,12 +128,22 @@ pub fn si_prefix(x: f64) -> (f64, &'static str) {
     (10f64.powi(e), p)
 }
 
-/// `x` in `unit` (an SI unit symbol such as `Pa`, `J`, `kg`) with an SI prefix and four
-/// significant digits: `1.094 GPa`, `72 MJ`, `399.9 kJ`. Units that take no prefix here
-/// (compound ones, `1`, and `kg`, whose prefix is on the gram) are printed unscaled.
-pub fn format_si(x: f64, unit: &str) -> String {
+/// The SI prefix for a magnitude `x` in `unit` ([`si_prefix`]), or none for a unit that
+/// takes no prefix here: compound ones, `1`, and `kg`, whose prefix is on the gram.
+pub fn unit_prefix(x: f64, unit: &str) -> (f64, &'static str) {
     let prefixable = !unit.is_empty() && unit.chars().all(char::is_alphabetic) && unit != "kg";
-    let (factor, prefix) = if prefixable { si_prefix(x) } else { (1.0, "") };
+    if prefixable {
+        si_prefix(x)
+    } else {
+        (1.0, "")
+    }
+}
+
+/// `x` in `unit` (an SI unit symbol such as `Pa`, `J`, `kg`) with an SI prefix and four
+/// significant digits: `1.094 GPa`, `72 MJ`, `399.9 kJ`; units without a prefix
+/// ([`unit_prefix`]) are printed unscaled.
+pub fn format_si(x: f64, unit: &str) -> String {
+    let (factor, prefix) = unit_prefix(x, unit);
     let shown = four_digits(x / factor);
     match unit {
         "" | "1" => shown,

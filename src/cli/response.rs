@@ -377,12 +377,7 @@ fn amplitude_and_phase(
         .flat_map(|x| x.amplitude.iter().copied())
         .filter(|v| v.is_finite())
         .fold(0.0f64, f64::max);
-    let prefixable = !u.is_empty() && u.chars().all(char::is_alphabetic) && u != "kg";
-    let (factor, prefix) = if prefixable {
-        super::quantity::si_prefix(largest)
-    } else {
-        (1.0, "")
-    };
+    let (factor, prefix) = super::quantity::unit_prefix(largest, u);
     let yl = if u.is_empty() || u == "1" {
         what.to_string()
     } else {

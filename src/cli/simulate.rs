@@ -445,18 +445,13 @@ pub(crate) fn name_panels(
                 series.name = label;
             }
         }
-        let prefixable = unit.chars().all(char::is_alphabetic) && unit != "kg" && !unit.is_empty();
         let largest = chart
             .series
             .iter()
             .flat_map(|s| s.points.iter().map(|p| p.1.abs()))
             .filter(|v| v.is_finite())
             .fold(0.0f64, f64::max);
-        let (factor, prefix) = if prefixable {
-            super::quantity::si_prefix(largest)
-        } else {
-            (1.0, "")
-        };
+        let (factor, prefix) = super::quantity::unit_prefix(largest, &unit);
         if factor != 1.0 {
             for s in chart.series.iter_mut() {
                 for p in s.points.iter_mut() {
