@@ -58,6 +58,16 @@ pub use instance::{EquationBlock, Locator};
 
 use std::sync::Arc;
 
+/// The value of built-in function `f` at `args`, as compiled models evaluate it.
+pub fn eval_function(f: Function, args: &[f64]) -> f64 {
+    tape::apply(lower::function_op(f).0, args)
+}
+
+/// The value of `a op b`, as compiled models evaluate it (relations give 0 or 1).
+pub fn eval_binary(op: BinOp, a: f64, b: f64) -> f64 {
+    tape::apply(lower::binary_op(op), &[a, b])
+}
+
 /// A compiled model: instantiate it as many times as needed, with the parameter
 /// values it was flattened with or with new ones.
 #[derive(Clone)]

@@ -607,7 +607,7 @@ impl<'e> Children<'e> {
     }
 }
 
-fn binary_op(op: BinOp) -> Op {
+pub(crate) fn binary_op(op: BinOp) -> Op {
     match op {
         BinOp::Add => Op::Add,
         BinOp::Sub => Op::Sub,
@@ -625,7 +625,7 @@ fn binary_op(op: BinOp) -> Op {
     }
 }
 
-fn function_op(f: Function) -> (Op, usize) {
+pub(crate) fn function_op(f: Function) -> (Op, usize) {
     use Function as F;
     match f {
         F::Sin => (Op::Sin, 1),

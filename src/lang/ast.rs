@@ -23,6 +23,9 @@ pub enum ClassKind {
     Block,
     Connector,
     Package,
+    /// `function`: inputs, outputs, protected variables and one algorithm section;
+    /// inlined where it is called.
+    Function,
 }
 
 impl ClassKind {
@@ -32,6 +35,7 @@ impl ClassKind {
             ClassKind::Block => "block",
             ClassKind::Connector => "connector",
             ClassKind::Package => "package",
+            ClassKind::Function => "function",
         }
     }
 }
@@ -62,6 +66,10 @@ pub struct ModelDef {
     pub equations: Vec<Equation>,
     /// The `initial equation` sections, in order.
     pub initial_equations: Vec<Equation>,
+    /// The `algorithm` sections, each one list of statements, in order.
+    pub algorithms: Vec<Vec<Statement>>,
+    /// The `initial algorithm` sections.
+    pub initial_algorithms: Vec<Vec<Statement>>,
     /// `annotation(experiment(StartTime = …, …))`: the named arguments.
     pub experiment: Vec<Modifier>,
     pub kind: ClassKind,
@@ -212,6 +220,67 @@ impl Equation {
     }
 }
 
+/// A statement of an `algorithm` section or a function body (Modelica 3.6 §11.2).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Statement {
+    /// `target := value;`
+    Assign {
+        target: Expr,
+        value: Expr,
+        span: Span,
+    },
+    /// `(a, , c) := f(x);`: the outputs of a function call, in order (`None`: skipped).
+    Tuple {
+        targets: Vec<Option<Expr>>,
+        call: Expr,
+        span: Span,
+    },
+    /// `assert(c, "…");`, `terminate("…");`, `reinit(x, e);`
+    Call {
+        name: Ident,
+        args: Vec<Expr>,
+        span: Span,
+    },
+    If {
+        branches: Vec<(Expr, Vec<Statement>)>,
+        otherwise: Option<Vec<Statement>>,
+        span: Span,
+    },
+    For {
+        var: Ident,
+        range: Expr,
+        body: Vec<Statement>,
+        span: Span,
+    },
+    While {
+        condition: Expr,
+        body: Vec<Statement>,
+        span: Span,
+    },
+    When {
+        branches: Vec<(Expr, Vec<Statement>)>,
+        span: Span,
+    },
+    Break(Span),
+    Return(Span),
+}
+
+impl Statement {
+    pub fn span(&self) -> Span {
+        match self {
+            Statement::Assign { span, .. }
+            | Statement::Tuple { span, .. }
+            | Statement::Call { span, .. }
+            | Statement::If { span, .. }
+            | Statement::For { span, .. }
+            | Statement::While { span, .. }
+            | Statement::When { span, .. }
+            | Statement::Break(span)
+            | Statement::Return(span) => *span,
+        }
+    }
+}
+
 /// One part of a component reference: `name[subscripts]`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RefPart {
@@ -277,4 +346,7 @@ pub enum ExprKind {
     Comprehension(Box<Expr>, Ident, Box<Expr>),
     /// `a[i].b`: a part of an element of an array of components.
     Member(Box<Expr>, Ident),
+    /// `(a, , c)`: the left side of `(a, , c) = f(x);`, the outputs of a function call
+    /// (`None`: skipped).
+    Tuple(Vec<Option<Expr>>),
 }

@@ -27,6 +27,8 @@ pub(super) struct Merged {
     pub elements: Vec<(Element, Rc<ClassEntry>)>,
     pub equations: Vec<Equation>,
     pub initial: Vec<Equation>,
+    pub algorithms: Vec<Vec<Statement>>,
+    pub initial_algorithms: Vec<Vec<Statement>>,
 }
 
 /// What a component's type is.
@@ -108,6 +110,8 @@ struct Expander {
     elements: Vec<Element>,
     equations: Vec<Equation>,
     initial: Vec<Equation>,
+    algorithms: Vec<Vec<Statement>>,
+    initial_algorithms: Vec<Vec<Statement>>,
     conns: Vec<ConnInst>,
     conn_by_path: HashMap<String, usize>,
     nodes: Vec<Node>,
@@ -188,6 +192,8 @@ impl Elaborator<'_> {
             elements: Vec::new(),
             equations: Vec::new(),
             initial: Vec::new(),
+            algorithms: Vec::new(),
+            initial_algorithms: Vec::new(),
             conns: Vec::new(),
             conn_by_path: HashMap::new(),
             nodes: Vec::new(),
@@ -218,14 +224,28 @@ impl Elaborator<'_> {
         out.elements = x.elements;
         out.equations = x.equations;
         out.initial_equations = x.initial;
+        out.algorithms = x.algorithms;
+        out.initial_algorithms = x.initial_algorithms;
         if failed {
             // Nothing is compiled; the signals of the model are not reported as
             // unconnected as well.
             out.equations.clear();
             out.initial_equations.clear();
+            out.algorithms.clear();
+            out.initial_algorithms.clear();
             self.expansion_failed = true;
         }
-        Some(Rc::new(out))
+        let out = Rc::new(out);
+        self.expanded_from.push((out.clone(), ctx));
+        Some(out)
+    }
+
+    /// The full name of the class `def` is, or was expanded from.
+    pub(super) fn source_context(&mut self, def: &Rc<ModelDef>) -> String {
+        match self.expanded_from.iter().find(|(d, _)| Rc::ptr_eq(d, def)) {
+            Some((_, ctx)) => ctx.clone(),
+            None => self.context_of(def),
+        }
     }
 
     /// `flow` outside a connector, and Boolean or Integer inputs of a model that is not
@@ -299,6 +319,8 @@ impl Elaborator<'_> {
             elements: Vec::new(),
             equations: Vec::new(),
             initial: Vec::new(),
+            algorithms: Vec::new(),
+            initial_algorithms: Vec::new(),
         };
         for ext in &def.extends {
             if depth >= MAX_NESTING {
@@ -336,6 +358,9 @@ impl Elaborator<'_> {
             m.elements.extend(elements);
             m.equations.extend(b.equations.iter().cloned());
             m.initial.extend(b.initial.iter().cloned());
+            m.algorithms.extend(b.algorithms.iter().cloned());
+            m.initial_algorithms
+                .extend(b.initial_algorithms.iter().cloned());
         }
         for el in &def.elements {
             let name = element_name(el);
@@ -351,6 +376,9 @@ impl Elaborator<'_> {
         }
         m.equations.extend(def.equations.iter().cloned());
         m.initial.extend(def.initial_equations.iter().cloned());
+        m.algorithms.extend(def.algorithms.iter().cloned());
+        m.initial_algorithms
+            .extend(def.initial_algorithms.iter().cloned());
         let m = Rc::new(m);
         self.conn_cache.merged.insert(entry.full.clone(), m.clone());
         Some(m)
@@ -378,8 +406,12 @@ impl Elaborator<'_> {
             );
             return Kind::Broken;
         }
-        if e.def.kind == ClassKind::Package {
-            self.err(c.type_name.span, format!("`{}` is a package", e.full), None);
+        if matches!(e.def.kind, ClassKind::Package | ClassKind::Function) {
+            self.err(
+                c.type_name.span,
+                format!("`{}` is a {}", e.full, e.def.kind.keyword()),
+                None,
+            );
             return Kind::Broken;
         }
         if top && !self.expandable(&e, 0) {
@@ -399,6 +431,8 @@ fn empty_like(def: &ModelDef) -> ModelDef {
         elements: Vec::new(),
         equations: Vec::new(),
         initial_equations: Vec::new(),
+        algorithms: Vec::new(),
+        initial_algorithms: Vec::new(),
         extends: Vec::new(),
         classes: Vec::new(),
         kind: ClassKind::Model,

@@ -57,6 +57,12 @@ impl Expander {
                 Box::new(self.rename(el, lv, b)?),
             ),
             ExprKind::Array(items) => ExprKind::Array(self.rename_all(el, lv, items)?),
+            ExprKind::Tuple(items) => ExprKind::Tuple(
+                items
+                    .iter()
+                    .map(|t| t.as_ref().map(|t| self.rename(el, lv, t)).transpose())
+                    .collect::<Result<_, _>>()?,
+            ),
             ExprKind::Matrix(rows) => ExprKind::Matrix(
                 rows.iter()
                     .map(|r| self.rename_all(el, lv, r))
@@ -273,6 +279,110 @@ impl Expander {
             out.push((c, self.body(el, lv, body, initial, depth)));
         }
         Ok(out)
+    }
+}
+
+impl Expander {
+    /// An algorithm section in the names of the expanded model. Loops stay loops (their
+    /// statements run in order), so loop variables are left as written.
+    pub(super) fn statements(
+        &mut self,
+        el: &Elaborator,
+        lv: &Level,
+        body: &[Statement],
+        depth: usize,
+    ) -> Result<Vec<Statement>, Diagnostic> {
+        body.iter()
+            .map(|s| self.statement(el, lv, s, depth))
+            .collect()
+    }
+
+    fn statement(
+        &mut self,
+        el: &Elaborator,
+        lv: &Level,
+        s: &Statement,
+        depth: usize,
+    ) -> Result<Statement, Diagnostic> {
+        if depth > MAX_NESTING {
+            return Err(el.sm.diag(s.span(), "statements nested too deeply", None));
+        }
+        let branches = |this: &mut Self, bs: &[(Expr, Vec<Statement>)]| {
+            bs.iter()
+                .map(|(c, b)| Ok((this.rename(el, lv, c)?, this.statements(el, lv, b, depth + 1)?)))
+                .collect::<Result<Vec<_>, Diagnostic>>()
+        };
+        Ok(match s {
+            Statement::Assign {
+                target,
+                value,
+                span,
+            } => Statement::Assign {
+                target: self.rename(el, lv, target)?,
+                value: self.rename(el, lv, value)?,
+                span: *span,
+            },
+            Statement::Tuple {
+                targets,
+                call,
+                span,
+            } => Statement::Tuple {
+                targets: targets
+                    .iter()
+                    .map(|t| t.as_ref().map(|t| self.rename(el, lv, t)).transpose())
+                    .collect::<Result<_, _>>()?,
+                call: self.rename(el, lv, call)?,
+                span: *span,
+            },
+            Statement::Call { name, args, span } => Statement::Call {
+                name: name.clone(),
+                args: self.rename_all(el, lv, args)?,
+                span: *span,
+            },
+            Statement::If {
+                branches: bs,
+                otherwise,
+                span,
+            } => Statement::If {
+                branches: branches(self, bs)?,
+                otherwise: match otherwise {
+                    Some(b) => Some(self.statements(el, lv, b, depth + 1)?),
+                    None => None,
+                },
+                span: *span,
+            },
+            Statement::When { branches: bs, span } => Statement::When {
+                branches: branches(self, bs)?,
+                span: *span,
+            },
+            Statement::For {
+                var,
+                range,
+                body,
+                span,
+            } => {
+                let range = self.rename(el, lv, range)?;
+                self.shadow.push(var.name.clone());
+                let body = self.statements(el, lv, body, depth + 1);
+                self.shadow.pop();
+                Statement::For {
+                    var: var.clone(),
+                    range,
+                    body: body?,
+                    span: *span,
+                }
+            }
+            Statement::While {
+                condition,
+                body,
+                span,
+            } => Statement::While {
+                condition: self.rename(el, lv, condition)?,
+                body: self.statements(el, lv, body, depth + 1)?,
+                span: *span,
+            },
+            Statement::Break(_) | Statement::Return(_) => s.clone(),
+        })
     }
 }
 

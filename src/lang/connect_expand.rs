@@ -164,6 +164,15 @@ impl Expander {
             self.equation(el, &lv, eq, &mut out, true, 0);
             self.initial.extend(out);
         }
+        for (sections, initial) in [(&m.algorithms, false), (&m.initial_algorithms, true)] {
+            for body in sections {
+                match self.statements(el, &lv, body, 0) {
+                    Ok(s) if initial => self.initial_algorithms.push(s),
+                    Ok(s) => self.algorithms.push(s),
+                    Err(d) => self.report(el, d),
+                }
+            }
+        }
     }
 
     /// Adds a variable to the expanded model.

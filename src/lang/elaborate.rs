@@ -31,10 +31,14 @@ use crate::model::{Experiment, ModelParameter, Override};
 mod connect;
 #[path = "flatten.rs"]
 mod flatten;
+#[path = "flatten_algorithm.rs"]
+mod flatten_algorithm;
 #[path = "flatten_equation.rs"]
 mod flatten_equation;
 #[path = "flatten_expr.rs"]
 mod flatten_expr;
+#[path = "flatten_function.rs"]
+mod flatten_function;
 #[path = "flatten_units.rs"]
 mod flatten_units;
 #[path = "fmu_block.rs"]
@@ -227,6 +231,7 @@ fn flatten_text<'c>(
         classes: Default::default(),
         conn_cache: Default::default(),
         expansion_failed: false,
+        expanded_from: Vec::new(),
         unconnected: Vec::new(),
     };
     let Some(main) = e.main_model(&parsed.main, Path::new(&parsed.file_name)) else {
@@ -340,6 +345,9 @@ struct Elaborator<'c> {
     conn_cache: connect::Cache,
     /// The expansion of connectors failed: its equations are not compiled.
     expansion_failed: bool,
+    /// Models expanded through their connectors, with the full name of the class each
+    /// came from (where the names it calls are looked up).
+    expanded_from: Vec<(Rc<ModelDef>, String)>,
     /// Connectors of components that are in no connection (full name, where the
     /// component is declared): named when the equations are too few.
     unconnected: Vec<(String, Span)>,
@@ -1769,7 +1777,9 @@ impl Elaborator<'_> {
                 continue;
             }
             let rc = Rc::new(m.clone());
-            if m.name.name == stem
+            if m.kind == ClassKind::Function {
+                // A function of the file is called by its models, not run.
+            } else if m.name.name == stem
                 || main.is_none()
                 || !ast.models.iter().any(|x| x.name.name == stem)
             {

@@ -488,6 +488,13 @@ pub fn eval(e: &Expr, env: &mut dyn Env, sm: &SourceMap) -> EResult {
                 dim: add_dims(sm, span, av.dim, bv.dim, "make a range of")?,
             }
         }
+        ExprKind::Tuple(_) => {
+            return Err(err(
+                sm,
+                span,
+                "a list of outputs `(a, b)` is only the left side of `= f(…)`",
+            ))
+        }
         ExprKind::Comprehension(body, var, range) => {
             let values = match eval(range, env, sm)? {
                 Value {

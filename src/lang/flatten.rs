@@ -22,6 +22,8 @@ pub(super) fn has_equations(def: &ModelDef) -> bool {
         .iter()
         .any(|e| matches!(e, Element::Variable(_)))
         || !def.initial_equations.is_empty()
+        || !def.algorithms.is_empty()
+        || !def.initial_algorithms.is_empty()
         || def.equations.iter().any(holds_equation)
 }
 
@@ -122,6 +124,21 @@ pub(super) struct Lowerer<'a> {
     pub params: HashMap<String, flat::ParamId>,
     pub links: Vec<Link>,
     pub errors: Vec<Diagnostic>,
+    /// The user functions the model calls, and the full name of the class whose names
+    /// are being lowered (the model, then each function called).
+    pub functions: super::flatten_function::Functions,
+    pub fn_ctx: Vec<String>,
+    /// The algorithm sections and function calls running, innermost last.
+    pub frames: Vec<super::flatten_algorithm::Frame>,
+    /// Statements run so far (a bound against endless loops).
+    pub steps: usize,
+    /// Intermediate variables made for large values so far.
+    pub intermediates: usize,
+    /// Conditions of the if-branches being run.
+    pub guards: Vec<flat::Expr>,
+    /// Inside a when-statement: its actions so far, and the variables it assigns.
+    pub when_actions: Option<Vec<flat::WhenAction>>,
+    pub when_assigned: Option<std::collections::BTreeMap<flat::VarId, Span>>,
 }
 
 impl Lowerer<'_> {
@@ -435,6 +452,8 @@ impl Elaborator<'_> {
             prefix.trim_end_matches('.').to_string()
         };
         let components = self.component_ports(entities);
+        let ctx = self.source_context(def);
+        let functions = self.functions_for(def, &ctx);
         let mut low = Lowerer {
             sm: &self.sm,
             scope,
@@ -454,6 +473,14 @@ impl Elaborator<'_> {
             params: HashMap::new(),
             links: Vec::new(),
             errors: Vec::new(),
+            functions,
+            fn_ctx: vec![ctx],
+            frames: Vec::new(),
+            steps: 0,
+            intermediates: 0,
+            guards: Vec::new(),
+            when_actions: None,
+            when_assigned: None,
         };
         low.fm.origin = low.origin(def.name.span);
         let mut bindings = Vec::new();

@@ -46,6 +46,12 @@ impl Lowerer<'_> {
                 }
             }
         }
+        for body in &def.algorithms {
+            self.algorithm(body, false);
+        }
+        for body in &def.initial_algorithms {
+            self.algorithm(body, true);
+        }
     }
 
     fn equation(
@@ -103,9 +109,47 @@ impl Lowerer<'_> {
         span: Span,
         out: &mut Vec<flat::Equation>,
     ) -> Result<(), Diagnostic> {
+        if let ExprKind::Tuple(targets) = &lhs.kind {
+            return self.tuple_equation(targets, rhs, span, out);
+        }
         let l = self.expr(lhs)?;
         let r = self.expr(rhs)?;
         self.equate(l, r, span, out)
+    }
+
+    /// `(a, b) = f(x);`: each output of the call equals its place.
+    fn tuple_equation(
+        &mut self,
+        targets: &[Option<Expr>],
+        rhs: &Expr,
+        span: Span,
+        out: &mut Vec<flat::Equation>,
+    ) -> Result<(), Diagnostic> {
+        let ExprKind::Call(f, args) = &rhs.kind else {
+            return Err(self.sm.diag(rhs.span, "`(a, b) =` takes a function call", None));
+        };
+        let Some(info) = self.user_function(&f.name) else {
+            return Err(self.sm.diag(
+                f.span,
+                format!("`{}` is not a function with several outputs", f.name),
+                None,
+            ));
+        };
+        let outputs = self.inline(rhs, &info, args)?;
+        if targets.len() > outputs.len() {
+            return Err(self.sm.diag(
+                span,
+                format!("{} outputs are used, but `{}` has {}", targets.len(), f.name, outputs.len()),
+                None,
+            ));
+        }
+        for (t, value) in targets.iter().zip(outputs) {
+            if let Some(t) = t {
+                let l = self.expr(t)?;
+                self.equate(l, value, span, out)?;
+            }
+        }
+        Ok(())
     }
 
     fn equate(
@@ -420,7 +464,7 @@ impl Lowerer<'_> {
     }
 
     /// A string argument, evaluated now.
-    fn message(&mut self, e: &Expr) -> Result<String, Diagnostic> {
+    pub(super) fn message(&mut self, e: &Expr) -> Result<String, Diagnostic> {
         match eval(e, self.scope, self.sm)?.v {
             Val::Str(s) => Ok(s),
             _ => Err(self.sm.diag(e.span, "expected a string", None)),
@@ -541,6 +585,7 @@ fn expr_names(e: &Expr, out: &mut BTreeSet<String>) {
         }
         ExprKind::Member(b, _) => expr_names(b, out),
         ExprKind::Call(_, a) | ExprKind::Array(a) => a.iter().for_each(|x| expr_names(x, out)),
+        ExprKind::Tuple(t) => t.iter().flatten().for_each(|x| expr_names(x, out)),
         ExprKind::Index(b, s) => {
             expr_names(b, out);
             s.iter().for_each(|x| expr_names(x, out));

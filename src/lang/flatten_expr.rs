@@ -195,6 +195,7 @@ impl Lowerer<'_> {
             ExprKind::Member(..) => true,
             ExprKind::Call(f, args) => {
                 OPERATORS.iter().any(|(n, _)| *n == f.name)
+                    || self.user_function(&f.name).is_some()
                     || args.iter().any(|a| self.reads_variables(a))
             }
             ExprKind::Index(b, s) => {
@@ -206,6 +207,7 @@ impl Lowerer<'_> {
                 self.reads_variables(c) || self.reads_variables(a) || self.reads_variables(b)
             }
             ExprKind::Array(v) => v.iter().any(|a| self.reads_variables(a)),
+            ExprKind::Tuple(_) => true,
             ExprKind::Matrix(r) => r.iter().flatten().any(|a| self.reads_variables(a)),
             ExprKind::Range(a, s, b) => {
                 self.reads_variables(a)
@@ -220,6 +222,10 @@ impl Lowerer<'_> {
     fn is_variable_name(&self, n: &str) -> bool {
         if self.scope.loop_vars.iter().any(|(v, _)| v == n) {
             return false;
+        }
+        if matches!(self.frames.last(), Some(super::flatten_algorithm::Frame::Function(_))) {
+            // A function sees its own variables only.
+            return self.is_local(n);
         }
         let head = n.split('.').next().unwrap_or(n);
         n == "time"
@@ -295,6 +301,10 @@ impl Lowerer<'_> {
                     Dim::Known(Dimension::TIME),
                 ));
             }
+            ExprKind::Name(n) if self.is_local(n) => {
+                let whole = self.local_value(n, base).unwrap_or_else(|| Err(self.unknown_name(base, n)))?;
+                return self.select_local(e, n, whole, subs);
+            }
             ExprKind::Name(n) => match self.vars.get(n) {
                 Some(v) => v.clone(),
                 None => match n.split_once('.') {
@@ -368,13 +378,47 @@ impl Lowerer<'_> {
         }
     }
 
+    /// The elements of a function's variable that `subs` select (none: all).
+    fn select_local(&mut self, e: &Expr, name: &str, whole: Lowered, subs: &[Expr]) -> LResult {
+        match (whole.shape.len(), subs) {
+            (_, []) => Ok(whole),
+            (1, [i]) => {
+                let k = self.index_value(i)?;
+                match whole.items.get(k.wrapping_sub(1)) {
+                    Some(x) => Ok(Lowered::scalar(x.clone(), whole.dim)),
+                    None => Err(self.err(
+                        i,
+                        format!("index {k} is out of range for `{name}` (1..{})", whole.items.len()),
+                        None,
+                    )),
+                }
+            }
+            (2, [i, j]) => {
+                let (r, c) = (self.index_value(i)?, self.index_value(j)?);
+                let cols = whole.shape[1];
+                if r == 0 || c == 0 || r > whole.shape[0] || c > cols {
+                    return Err(self.err(e, format!("index ({r}, {c}) is out of range for `{name}`"), None));
+                }
+                Ok(Lowered::scalar(whole.items[(r - 1) * cols + c - 1].clone(), whole.dim))
+            }
+            (0, _) => Err(self.err(e, format!("`{name}` is a scalar"), None)),
+            _ => Err(self.err(e, format!("`{name}` takes {} subscript(s)", whole.shape.len()), None)),
+        }
+    }
+
     /// A 1-based index evaluated now (loop variables and parameters).
     pub(super) fn index_value(&mut self, i: &Expr) -> Result<usize, Diagnostic> {
-        if self.reads_variables(i) {
-            return Err(self.err(i, "an index must not depend on variables", None));
-        }
-        let v = eval(i, self.scope, self.sm)?;
-        let k = as_int(self.sm, i.span, &v, "an index")?;
+        let k = if self.reads_variables(i) {
+            // A function's variables are often known numbers at a call (loop counters).
+            let (_, known) = self.read_scalar(i, "an index")?;
+            match known {
+                Some(x) if x.fract() == 0.0 && x.abs() < 1e15 => x as i64,
+                _ => return Err(self.err(i, "an index must not depend on variables", None)),
+            }
+        } else {
+            let v = eval(i, self.scope, self.sm)?;
+            as_int(self.sm, i.span, &v, "an index")?
+        };
         if k < 1 {
             return Err(self.err(
                 i,
@@ -597,6 +641,21 @@ impl Lowerer<'_> {
             want(*n)?;
             return self.operator(name, args);
         }
+        if let Some(f) = self.user_function(name) {
+            let outs = self.inline(e, &f, args)?;
+            return outs.into_iter().next().ok_or_else(|| {
+                self.err(e, format!("`{name}` has no output to stand for a value"), None)
+            });
+        }
+        if name == "size" {
+            want(2)?;
+            let a = self.expr(&args[0])?;
+            let k = self.index_value(&args[1])?;
+            let n = a.shape.get(k.wrapping_sub(1)).copied().ok_or_else(|| {
+                self.err(e, format!("`size(…, {k})` of {}", a.shape_name()), None)
+            })?;
+            return Ok(Lowered::scalar(flat::Expr::Const(n as f64), Dim::Number));
+        }
         if name == "sum" {
             want(1)?;
             let a = self.expr(&args[0])?;
@@ -613,7 +672,7 @@ impl Lowerer<'_> {
             return Err(self.err(
                 e,
                 format!("function `{name}` is not supported in equations"),
-                Some("user-defined functions are not supported; the built-in ones are listed in docs/language.md".into()),
+                Some("define it as a `function`; the built-in ones are listed in docs/language.md".into()),
             ));
         };
         want(n)?;
@@ -802,6 +861,7 @@ fn mentions_names(e: &Expr) -> bool {
     match &e.kind {
         ExprKind::Name(_) | ExprKind::Member(..) => true,
         ExprKind::Call(_, a) | ExprKind::Array(a) => a.iter().any(mentions_names),
+        ExprKind::Tuple(t) => t.iter().flatten().any(mentions_names),
         ExprKind::Index(b, s) => mentions_names(b) || s.iter().any(mentions_names),
         ExprKind::Unary(_, a) => mentions_names(a),
         ExprKind::Binary(_, a, b) => mentions_names(a) || mentions_names(b),

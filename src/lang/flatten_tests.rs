@@ -238,14 +238,9 @@ fn unknown_names_and_misuse_are_located() {
 fn unsupported_modelica_is_a_located_error() {
     let cases = [
         (
-            "model M\n  Real x;\nalgorithm\n  x := 1;\nend M;",
-            (3, 1),
-            "`algorithm` sections are not supported",
-        ),
-        (
-            "function f\nend f;",
-            (1, 1),
-            "`function` definitions are not supported",
+            "model M\n  Real x;\nalgorithm\n  x := sqrt(x);\n  external \"C\";\nend M;",
+            (5, 3),
+            "external functions are not supported",
         ),
         (
             "model M\n  record R end R;\nend M;",

@@ -8,6 +8,8 @@ use super::source::{FileId, SourceMap, Span};
 
 #[path = "parser_equations.rs"]
 mod equations;
+#[path = "parser_statements.rs"]
+mod statements;
 
 /// Deepest nesting of expressions / for-loops accepted.
 pub const MAX_DEPTH: usize = 32;
@@ -46,13 +48,16 @@ const KEYWORDS: &[&str] = &[
     "discrete",
     "initial",
     "algorithm",
+    "while",
+    "break",
+    "return",
     "extends",
     "flow",
 ];
 
 /// Class kinds and sections of Modelica that the language does not support, with what to
 /// write instead.
-const UNSUPPORTED_CLASSES: &[&str] = &["function", "record", "type", "class", "operator"];
+const UNSUPPORTED_CLASSES: &[&str] = &["record", "type", "class", "operator"];
 
 /// The left-associative levels of binary operators, loosest first.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -77,6 +82,7 @@ pub fn parse_file(sm: &SourceMap, file: FileId) -> PResult<FileAst> {
         toks,
         pos: 0,
         depth: 0,
+        in_function: false,
     };
     p.file()
 }
@@ -89,6 +95,7 @@ pub fn parse_expr_file(sm: &SourceMap, file: FileId) -> PResult<Expr> {
         toks,
         pos: 0,
         depth: 0,
+        in_function: false,
     };
     let e = p.expr()?;
     if p.peek() != &Tok::Eof {
@@ -97,11 +104,31 @@ pub fn parse_expr_file(sm: &SourceMap, file: FileId) -> PResult<Expr> {
     Ok(e)
 }
 
+/// The part of a class being read.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Section {
+    Declarations,
+    Equation,
+    InitialEquation,
+    Algorithm,
+    InitialAlgorithm,
+}
+
+/// Appends `s` to the algorithm section being read (the last one).
+fn push_statement(sections: &mut [Vec<Statement>], s: Statement) {
+    if let Some(last) = sections.last_mut() {
+        last.push(s);
+    }
+}
+
 struct Parser<'a> {
     sm: &'a SourceMap,
     toks: Vec<Token>,
     pos: usize,
     depth: usize,
+    /// Inside a `function`: inputs and outputs are variables with optional defaults,
+    /// and a subscript may be `:`.
+    in_function: bool,
 }
 
 impl Parser<'_> {
@@ -257,12 +284,19 @@ impl Parser<'_> {
 
     /// The kind of class definition starting here (after an optional `partial`).
     fn class_start(&self) -> Option<ClassKind> {
-        let k = usize::from(self.is_kw("partial") || self.is_kw("encapsulated"));
+        let prefix = |t: &Tok| {
+            matches!(t, Tok::Ident(s) if matches!(s.as_str(), "partial" | "encapsulated" | "pure" | "impure"))
+        };
+        let mut k = 0;
+        while prefix(self.peek_at(k)) {
+            k += 1;
+        }
         match self.peek_at(k) {
             Tok::Ident(s) if s == "model" => Some(ClassKind::Model),
             Tok::Ident(s) if s == "block" => Some(ClassKind::Block),
             Tok::Ident(s) if s == "connector" => Some(ClassKind::Connector),
             Tok::Ident(s) if s == "package" => Some(ClassKind::Package),
+            Tok::Ident(s) if s == "function" => Some(ClassKind::Function),
             _ => None,
         }
     }
@@ -323,10 +357,24 @@ impl Parser<'_> {
 
     fn model(&mut self) -> PResult<ModelDef> {
         let start = self.span();
-        let partial = self.eat_kw("partial");
-        self.eat_kw("encapsulated");
+        let mut partial = false;
+        while let Some(p) = ["partial", "encapsulated", "pure", "impure"]
+            .into_iter()
+            .find(|k| self.is_kw(k))
+        {
+            partial |= p == "partial";
+            self.bump();
+        }
         let kind = self.class_start().unwrap_or(ClassKind::Model);
-        self.bump(); // model | block | connector | package
+        self.bump(); // model | block | connector | package | function
+        let outer_function = std::mem::replace(&mut self.in_function, kind == ClassKind::Function);
+        let def = self.class_body(start, partial, kind);
+        self.in_function = outer_function;
+        def
+    }
+
+    /// A class after its keyword: name, description, sections, `end Name;`.
+    fn class_body(&mut self, start: Span, partial: bool, kind: ClassKind) -> PResult<ModelDef> {
         let name = self.ident("a model name")?;
         let description = self.description()?;
         let mut classes = Vec::new();
@@ -335,9 +383,10 @@ impl Parser<'_> {
         let mut elements = Vec::new();
         let mut equations = Vec::new();
         let mut initial_equations = Vec::new();
+        let mut algorithms: Vec<Vec<Statement>> = Vec::new();
+        let mut initial_algorithms: Vec<Vec<Statement>> = Vec::new();
         let mut experiment = Vec::new();
-        // `None`: declarations; `Some(false)`: equations; `Some(true)`: initial equations.
-        let mut section: Option<bool> = None;
+        let mut section = Section::Declarations;
         loop {
             if self.peek() == &Tok::Eof {
                 return Err(self.sm.diag(
@@ -352,34 +401,36 @@ impl Parser<'_> {
             if self.is_kw("end") && !matches!(self.peek_at(1), Tok::Ident(s) if s == "for") {
                 break;
             }
-            if self.eat_kw("equation") {
-                section = Some(false);
+            if let Some(next) = self.section_start() {
+                match next {
+                    Section::Algorithm => algorithms.push(Vec::new()),
+                    Section::InitialAlgorithm => initial_algorithms.push(Vec::new()),
+                    _ => {}
+                }
+                section = next;
                 continue;
             }
-            if self.is_kw("initial") && matches!(self.peek_at(1), Tok::Ident(s) if s == "equation")
-            {
-                self.bump();
-                self.bump();
-                section = Some(true);
-                continue;
-            }
-            if self.eat_kw("public") || self.eat_kw("protected") {
-                section = None;
-                continue;
+            if self.is_kw("external") {
+                return Err(self.sm.diag(
+                    self.span(),
+                    "external functions are not supported",
+                    Some("write the function's body as an `algorithm` section".into()),
+                ));
             }
             self.refuse_unsupported_section()?;
             if self.is_kw("import") {
                 imports.push(self.import()?);
                 continue;
             }
-            if section.is_none() && self.class_start().is_some() {
+            let declaring = section == Section::Declarations;
+            if declaring && self.class_start().is_some() {
                 self.enter()?;
                 let class = self.model();
                 self.leave();
                 classes.push(class?);
                 continue;
             }
-            if section.is_none() && self.is_kw("extends") {
+            if declaring && self.is_kw("extends") {
                 extends.push(self.extends()?);
                 continue;
             }
@@ -392,9 +443,13 @@ impl Parser<'_> {
                 continue;
             }
             match section {
-                Some(false) => equations.push(self.equation()?),
-                Some(true) => initial_equations.push(self.equation()?),
-                None => elements.push(self.element()?),
+                Section::Equation => equations.push(self.equation()?),
+                Section::InitialEquation => initial_equations.push(self.equation()?),
+                Section::Algorithm => push_statement(&mut algorithms, self.statement()?),
+                Section::InitialAlgorithm => {
+                    push_statement(&mut initial_algorithms, self.statement()?)
+                }
+                Section::Declarations => elements.push(self.element()?),
             }
         }
         self.expect_kw("end")?;
@@ -416,6 +471,8 @@ impl Parser<'_> {
             elements,
             equations,
             initial_equations,
+            algorithms,
+            initial_algorithms,
             experiment,
             kind,
             partial,
@@ -439,26 +496,39 @@ impl Parser<'_> {
         })
     }
 
-    /// A located error for the parts of Modelica a model may not contain here.
+    /// A located error for the class kinds a model may not contain here.
     fn refuse_unsupported_section(&self) -> PResult<()> {
-        let (what, help) = if self.is_kw("algorithm")
-            || (self.is_kw("initial")
-                && matches!(self.peek_at(1), Tok::Ident(s) if s == "algorithm"))
-        {
-            (
-                "`algorithm` sections are not supported",
-                "write the assignments as equations in an `equation` section",
-            )
-        } else if let Some(kind) = self.unsupported_class() {
-            return Err(self.sm.diag(
+        match self.unsupported_class() {
+            Some(kind) => Err(self.sm.diag(
                 self.span(),
                 format!("`{kind}` definitions are not supported"),
-                Some("define models, blocks, connectors and packages".into()),
-            ));
+                Some("define models, blocks, connectors, packages and functions".into()),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// The section keyword here (consumed), if any.
+    fn section_start(&mut self) -> Option<Section> {
+        let initial = self.is_kw("initial");
+        let at = |p: &Self, k: usize, kw: &str| matches!(p.peek_at(k), Tok::Ident(s) if s == kw);
+        let (next, len) = if at(self, 0, "equation") {
+            (Section::Equation, 1)
+        } else if at(self, 0, "algorithm") {
+            (Section::Algorithm, 1)
+        } else if initial && at(self, 1, "equation") {
+            (Section::InitialEquation, 2)
+        } else if initial && at(self, 1, "algorithm") {
+            (Section::InitialAlgorithm, 2)
+        } else if at(self, 0, "public") || at(self, 0, "protected") {
+            (Section::Declarations, 1)
         } else {
-            return Ok(());
+            return None;
         };
-        Err(self.sm.diag(self.span(), what, Some(help.into())))
+        for _ in 0..len {
+            self.bump();
+        }
+        Some(next)
     }
 
     /// `annotation(...)`: returns the arguments of `experiment(...)` if present; every
@@ -526,7 +596,19 @@ impl Parser<'_> {
         let mut v = Vec::new();
         if self.eat(&Tok::LBracket) {
             loop {
-                v.push(self.expr()?);
+                if self.in_function
+                    && self.peek() == &Tok::Colon
+                    && matches!(self.peek_at(1), Tok::Comma | Tok::RBracket)
+                {
+                    // `u[:]`: a size the call decides.
+                    let span = self.bump().span;
+                    v.push(Expr {
+                        kind: ExprKind::Name(":".into()),
+                        span,
+                    });
+                } else {
+                    v.push(self.expr()?);
+                }
                 if self.eat(&Tok::Comma) {
                     continue;
                 }
@@ -618,7 +700,11 @@ impl Parser<'_> {
                 self.bump();
                 Direction::Output
             };
-            if let Some(ty) = self.scalar_type().filter(|t| *t != ParamType::Real) {
+            let in_function = self.in_function;
+            if let Some(ty) = self
+                .scalar_type()
+                .filter(|t| *t != ParamType::Real || in_function)
+            {
                 self.bump();
                 let mut v = self.variable(start, ty, false)?;
                 v.dir = Some(dir);

@@ -53,7 +53,15 @@ impl Parser<'_> {
         {
             return Err(self.unexpected("an equation"));
         }
-        let lhs = self.expr()?;
+        let lhs = if self.peek() == &Tok::LParen && self.is_output_list(&Tok::Assign) {
+            let targets = self.output_list()?;
+            Expr {
+                kind: ExprKind::Tuple(targets),
+                span: start.to(self.prev_span()),
+            }
+        } else {
+            self.expr()?
+        };
         if self.eat(&Tok::Assign) {
             let rhs = self.expr()?;
             let end = self.opt_annotation_then_semi()?;
