@@ -120,14 +120,19 @@ fn if_equations_with_unequal_branches_are_located() {
 fn what_spindle_does_not_support_is_named() {
     let cases = [
         (
-            "model M\n  Real x;\nalgorithm\n  x := 1;\nend M;",
-            (3, 1),
-            "`algorithm` sections are not supported",
+            "model M\n  Real x;\nalgorithm\n  x := 1;\n  external \"C\";\nend M;",
+            (5, 3),
+            "external functions are not supported",
+        ),
+        (
+            "model M\n  record R end R;\nend M;",
+            (2, 3),
+            "`record` definitions are not supported",
         ),
         (
             "function f\n  input Real u;\nend f;",
-            (1, 1),
-            "`function` definitions are not supported",
+            (1, 10),
+            "`f` is a function, not a model that can be run",
         ),
     ];
     for (src, at, msg) in cases {

@@ -113,7 +113,7 @@ end UseFunctions;
 fn functions_with_loops_branches_defaults_and_two_outputs_equal_their_closed_forms() {
     let names = ["p", "m", "pk", "s", "s2", "q"];
     let ts = run(FUNCTIONS, 1.0, 0.01, &names);
-    assert_eq!(ts.time.len(), 101);
+    assert!(ts.time.len() >= 101);
     for (i, &t) in ts.time.iter().enumerate() {
         let x = t;
         let want = [
@@ -224,15 +224,28 @@ end Sampled;
 fn a_when_statement_counts_and_holds_at_its_events() {
     let names = ["Sampled.held", "Sampled.n", "Sampled.twice"];
     let ts = run(SAMPLED, 1.0, 0.01, &names);
+    let mut checked = 0;
     for (i, &t) in ts.time.iter().enumerate() {
-        // Samples at 0.05, 0.15, …: n of them by t (a sample at t itself counts).
-        let k = ((t - 0.05) / 0.1 + 1e-9).floor() + 1.0;
-        let k = k.max(0.0);
-        let held = if k == 0.0 { -1.0 } else { 0.05 + 0.1 * (k - 1.0) };
+        // Samples at 0.05, 0.15, …: n of them by t. At a sample instant the results
+        // hold a row before and a row after the event; those are left out.
+        let phase = (t - 0.05) / 0.1;
+        if (phase - phase.round()).abs() < 1e-6 {
+            continue;
+        }
+        checked += 1;
+        let k = (phase.floor() + 1.0).max(0.0);
+        let held = if k == 0.0 {
+            -1.0
+        } else {
+            0.05 + 0.1 * (k - 1.0)
+        };
         assert_eq!(ts.columns[1][i], k, "n at {t}");
         assert_eq!(ts.columns[2][i], 2.0 * k, "twice at {t}");
         assert!((ts.columns[0][i] - held).abs() < 1e-9, "held at {t}");
     }
+    assert!(checked >= 90, "{checked} rows away from the samples");
+    let last = ts.time.len() - 1;
+    assert_eq!(ts.columns[1][last], 10.0, "ten samples by t = 1");
 }
 
 #[test]
@@ -240,7 +253,10 @@ fn algorithm_and_function_errors_name_the_place() {
     let while_on_variables = "model M\n  Real x(start = 1, fixed = true);\n  Real y;\nequation\n  der(x) = -x;\nalgorithm\n  y := 0;\n  while y < x loop\n    y := y + 0.1;\n  end while;\nend M;";
     let (l, c, m) = error(while_on_variables);
     assert_eq!((l, c), (8, 9));
-    assert!(m.contains("while-loop whose condition depends on variables"), "{m}");
+    assert!(
+        m.contains("while-loop whose condition depends on variables"),
+        "{m}"
+    );
 
     let recursive = "function f\n  input Real u;\n  output Real y;\nalgorithm\n  y := f(u);\nend f;\nmodel M\n  Real x(start = 1, fixed = true);\nequation\n  der(x) = f(x);\nend M;";
     let (_, _, m) = error(recursive);
@@ -251,7 +267,8 @@ fn algorithm_and_function_errors_name_the_place() {
     assert_eq!((l, c), (14, 12));
     assert_eq!(m, "`f` does not assign its output `z`");
 
-    let assigns_input = "model M\n  input Real u;\n  Real y;\nalgorithm\n  u := 1;\n  y := 2;\nend M;";
+    let assigns_input =
+        "model M\n  input Real u;\n  Real y;\nalgorithm\n  u := 1;\n  y := 2;\nend M;";
     let (l, c, m) = error(assigns_input);
     assert_eq!((l, c), (5, 3));
     assert!(m.contains("is an input and cannot be assigned"), "{m}");
@@ -269,7 +286,10 @@ fn algorithm_and_function_errors_name_the_place() {
     let both_places = "model M\n  Real x(start = 0, fixed = true);\n  discrete Real d(start = 0);\nequation\n  der(x) = 1;\nalgorithm\n  d := 1;\n  when x > 0.5 then\n    d := 2;\n  end when;\nend M;";
     let (l, c, m) = error(both_places);
     assert_eq!((l, c), (7, 3));
-    assert!(m.contains("both inside and outside a when-statement"), "{m}");
+    assert!(
+        m.contains("both inside and outside a when-statement"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -296,6 +316,9 @@ end Top;
     let ts = run(src, 1.0, 0.1, &["c", "y"]);
     for (i, &t) in ts.time.iter().enumerate() {
         assert!((ts.columns[0][i] - t * t * t).abs() < 1e-12, "c at {t}");
-        assert!((ts.columns[1][i] - t * t * t - 1.0).abs() < 1e-12, "y at {t}");
+        assert!(
+            (ts.columns[1][i] - t * t * t - 1.0).abs() < 1e-12,
+            "y at {t}"
+        );
     }
 }

@@ -309,7 +309,12 @@ impl Expander {
         }
         let branches = |this: &mut Self, bs: &[(Expr, Vec<Statement>)]| {
             bs.iter()
-                .map(|(c, b)| Ok((this.rename(el, lv, c)?, this.statements(el, lv, b, depth + 1)?)))
+                .map(|(c, b)| {
+                    Ok((
+                        this.rename(el, lv, c)?,
+                        this.statements(el, lv, b, depth + 1)?,
+                    ))
+                })
                 .collect::<Result<Vec<_>, Diagnostic>>()
         };
         Ok(match s {

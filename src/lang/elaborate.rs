@@ -1787,7 +1787,11 @@ impl Elaborator<'_> {
             }
             self.models.insert(m.name.name.clone(), rc);
         }
-        main
+        // A file of functions only: reported as not runnable.
+        main.or_else(|| {
+            let last = ast.models.last()?;
+            self.models.get(&last.name.name).cloned()
+        })
     }
 
     fn parse_overrides(&mut self, overrides: &[Override]) {

@@ -151,7 +151,11 @@ impl Lowerer<'_> {
         }
     }
 
-    pub(super) fn statements(&mut self, body: &[Statement], depth: usize) -> Result<Flow, Diagnostic> {
+    pub(super) fn statements(
+        &mut self,
+        body: &[Statement],
+        depth: usize,
+    ) -> Result<Flow, Diagnostic> {
         for s in body {
             let flow = self.statement(s, depth)?;
             if flow != Flow::Next {
@@ -232,7 +236,11 @@ impl Lowerer<'_> {
     }
 
     /// A scalar read now and, when it can be, folded to its number.
-    pub(super) fn read_scalar(&mut self, e: &Expr, what: &str) -> Result<(flat::Expr, Option<f64>), Diagnostic> {
+    pub(super) fn read_scalar(
+        &mut self,
+        e: &Expr,
+        what: &str,
+    ) -> Result<(flat::Expr, Option<f64>), Diagnostic> {
         let l = self.read(e)?;
         if !l.shape.is_empty() {
             return Err(self.sm.diag(
@@ -248,7 +256,9 @@ impl Lowerer<'_> {
 
     /// The number `e` stands for, if it reads no variable.
     pub(super) fn fold(&self, e: &flat::Expr) -> Option<f64> {
-        fold(e, &|p| self.fm.parameters.get(p.0 as usize).map(|p| p.value))
+        fold(e, &|p| {
+            self.fm.parameters.get(p.0 as usize).map(|p| p.value)
+        })
     }
 
     fn assign(&mut self, target: &Expr, value: Lowered, span: Span) -> Result<(), Diagnostic> {
@@ -267,11 +277,7 @@ impl Lowerer<'_> {
         if t.shape != value.shape {
             return Err(self.sm.diag(
                 span,
-                format!(
-                    "this assigns {} to {}",
-                    value.shape_name(),
-                    t.shape_name()
-                ),
+                format!("this assigns {} to {}", value.shape_name(), t.shape_name()),
                 None,
             ));
         }
@@ -298,7 +304,10 @@ impl Lowerer<'_> {
             if self.fm.variables[id.0 as usize].causality == flat::Causality::Input {
                 return Err(self.sm.diag(
                     target.span,
-                    format!("`{}` is an input and cannot be assigned", self.fm.variables[id.0 as usize].name),
+                    format!(
+                        "`{}` is an input and cannot be assigned",
+                        self.fm.variables[id.0 as usize].name
+                    ),
                     None,
                 ));
             }
@@ -363,17 +372,20 @@ impl Lowerer<'_> {
     }
 
     /// `assert`, `terminate` and `reinit` written as statements.
-    fn call_statement(&mut self, name: &Ident, args: &[Expr], span: Span) -> Result<(), Diagnostic> {
+    fn call_statement(
+        &mut self,
+        name: &Ident,
+        args: &[Expr],
+        span: Span,
+    ) -> Result<(), Diagnostic> {
         let origin = self.origin(span);
         match (name.name.as_str(), args) {
             ("assert", [c, msg, ..]) => {
                 let (condition, _) = self.read_scalar(c, "the condition of `assert`")?;
                 // Inside a branch, the check holds only where the branch is taken.
-                let condition = self
-                    .guards
-                    .iter()
-                    .rev()
-                    .fold(condition, |acc, g| binary(FBin::Or, flat::Expr::Not(Box::new(g.clone())), acc));
+                let condition = self.guards.iter().rev().fold(condition, |acc, g| {
+                    binary(FBin::Or, flat::Expr::Not(Box::new(g.clone())), acc)
+                });
                 let message = self.message(msg)?;
                 let action = flat::WhenAction::Assert {
                     condition: condition.clone(),
@@ -406,7 +418,9 @@ impl Lowerer<'_> {
             ("reinit", [x, value]) => {
                 let target = self.expr(x)?;
                 let [flat::Expr::Var(var)] = target.items[..] else {
-                    return Err(self.sm.diag(x.span, "`reinit` takes a state variable", None));
+                    return Err(self
+                        .sm
+                        .diag(x.span, "`reinit` takes a state variable", None));
                 };
                 let (value, _) = self.read_scalar(value, "the value of `reinit`")?;
                 self.push_action(flat::WhenAction::Reinit { var, value, origin });
@@ -453,7 +467,8 @@ impl Lowerer<'_> {
         for (cond, body) in &conds {
             outcomes.push(self.branch_outcome(&before, Some(cond.clone()), body, span, depth)?);
         }
-        let mut joined = self.branch_outcome(&before, None, otherwise.unwrap_or(&[]), span, depth)?;
+        let mut joined =
+            self.branch_outcome(&before, None, otherwise.unwrap_or(&[]), span, depth)?;
         for ((cond, _), frame) in conds.iter().zip(outcomes).rev() {
             joined = join(cond, frame, joined);
         }
@@ -627,7 +642,7 @@ impl Lowerer<'_> {
                 .collect::<Option<Vec<f64>>>()
                 .ok_or_else(|| unknown(self));
         };
-        let mut number = |this: &mut Self, e: &Expr| -> Result<f64, Diagnostic> {
+        let number = |this: &mut Self, e: &Expr| -> Result<f64, Diagnostic> {
             let (_, k) = this.read_scalar(e, "a range bound")?;
             k.ok_or_else(|| unknown(this))
         };
@@ -678,7 +693,9 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<(), Diagnostic> {
         if !matches!(self.frames.last(), Some(Frame::Model(_))) {
-            return Err(self.sm.diag(span, "a function cannot hold a when-statement", None));
+            return Err(self
+                .sm
+                .diag(span, "a function cannot hold a when-statement", None));
         }
         let origin = self.origin(span);
         let mut clause = flat::WhenClause {
@@ -702,7 +719,11 @@ impl Lowerer<'_> {
             let mut actions = self.when_actions.take().unwrap_or_default();
             let ids = self.when_assigned.take().unwrap_or_default();
             if flow? != Flow::Next {
-                return Err(self.sm.diag(span, "`break` or `return` inside a when-statement", None));
+                return Err(self.sm.diag(
+                    span,
+                    "`break` or `return` inside a when-statement",
+                    None,
+                ));
             }
             let Some(Frame::Model(m)) = self.frames.last() else {
                 break;
@@ -744,7 +765,11 @@ fn join(cond: &flat::Expr, then: Frame, otherwise: Frame) -> Frame {
         if a == b {
             a.clone()
         } else {
-            flat::Expr::If(Box::new(cond.clone()), Box::new(a.clone()), Box::new(b.clone()))
+            flat::Expr::If(
+                Box::new(cond.clone()),
+                Box::new(a.clone()),
+                Box::new(b.clone()),
+            )
         }
     };
     match (then, otherwise) {
@@ -762,7 +787,12 @@ fn join(cond: &flat::Expr, then: Frame, otherwise: Frame) -> Frame {
                 let Some(lb) = b.get_mut(&name) else { continue };
                 lb.value = match (la.value, lb.value.take()) {
                     (Some(x), Some(y)) if x.shape == y.shape => Some(Lowered {
-                        items: x.items.iter().zip(&y.items).map(|(p, q)| pick(p, q)).collect(),
+                        items: x
+                            .items
+                            .iter()
+                            .zip(&y.items)
+                            .map(|(p, q)| pick(p, q))
+                            .collect(),
                         ..x
                     }),
                     (Some(x), _) => Some(x),

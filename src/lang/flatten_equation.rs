@@ -52,6 +52,56 @@ impl Lowerer<'_> {
         for body in &def.initial_algorithms {
             self.algorithm(body, true);
         }
+        self.record_algebraic_variables();
+    }
+
+    /// Every variable of the model that is neither under `der()` nor assigned in a
+    /// when-clause becomes an output of its block, so that results record it as they
+    /// record the states (`M.y` beside `M.x`): those two kinds are block states and
+    /// recorded already. Intermediate `$` values are not recorded.
+    fn record_algebraic_variables(&mut self) {
+        let mut under_der = std::collections::HashSet::new();
+        let eqs = self.fm.equations.iter().chain(&self.fm.initial_equations);
+        for eq in eqs {
+            derivatives_in(&eq.lhs, &mut under_der);
+            derivatives_in(&eq.rhs, &mut under_der);
+        }
+        for c in &self.fm.when_clauses {
+            for a in c.branches.iter().flat_map(|b| &b.actions) {
+                if let flat::WhenAction::Assign { var, .. } | flat::WhenAction::Reinit { var, .. } =
+                    a
+                {
+                    under_der.insert(*var);
+                }
+            }
+        }
+        let mut named: Vec<(&String, &flatten::VarRef)> = self.vars.iter().collect();
+        named.sort_by_key(|(_, r)| r.ids.first().copied());
+        let mut ports = Vec::new();
+        for (name, r) in named {
+            let vars = &self.fm.variables;
+            let local = |id: &flat::VarId| {
+                let v = &vars[id.0 as usize];
+                v.causality == flat::Causality::Local && !under_der.contains(id)
+            };
+            if name.starts_with('$') || r.ids.is_empty() || !r.ids.iter().all(local) {
+                continue;
+            }
+            let first = &vars[r.ids[0].0 as usize];
+            ports.push(flat::Port {
+                name: name.clone(),
+                elements: r.ids.clone(),
+                unit: first.unit.clone(),
+                description: first.description.clone(),
+                origin: first.origin,
+            });
+        }
+        for p in ports {
+            for id in &p.elements {
+                self.fm.variables[id.0 as usize].causality = flat::Causality::Output;
+            }
+            self.fm.outputs.push(p);
+        }
     }
 
     fn equation(
@@ -126,7 +176,9 @@ impl Lowerer<'_> {
         out: &mut Vec<flat::Equation>,
     ) -> Result<(), Diagnostic> {
         let ExprKind::Call(f, args) = &rhs.kind else {
-            return Err(self.sm.diag(rhs.span, "`(a, b) =` takes a function call", None));
+            return Err(self
+                .sm
+                .diag(rhs.span, "`(a, b) =` takes a function call", None));
         };
         let Some(info) = self.user_function(&f.name) else {
             return Err(self.sm.diag(
@@ -139,7 +191,12 @@ impl Lowerer<'_> {
         if targets.len() > outputs.len() {
             return Err(self.sm.diag(
                 span,
-                format!("{} outputs are used, but `{}` has {}", targets.len(), f.name, outputs.len()),
+                format!(
+                    "{} outputs are used, but `{}` has {}",
+                    targets.len(),
+                    f.name,
+                    outputs.len()
+                ),
                 None,
             ));
         }
@@ -504,6 +561,28 @@ impl Lowerer<'_> {
     }
 }
 
+/// Adds the variables `e` takes `der()` of.
+fn derivatives_in(e: &flat::Expr, out: &mut std::collections::HashSet<flat::VarId>) {
+    use flat::Expr as E;
+    match e {
+        E::Der(id) => {
+            out.insert(*id);
+        }
+        E::Neg(a) | E::Not(a) | E::NoEvent(a) | E::Smooth(_, a) => derivatives_in(a, out),
+        E::Binary(_, a, b) | E::Sample(a, b) => {
+            derivatives_in(a, out);
+            derivatives_in(b, out);
+        }
+        E::If(c, a, b) => {
+            derivatives_in(c, out);
+            derivatives_in(a, out);
+            derivatives_in(b, out);
+        }
+        E::Call(_, args) => args.iter().for_each(|a| derivatives_in(a, out)),
+        E::Const(_) | E::Param(_) | E::Var(_) | E::Pre(_) | E::Time | E::Initial => {}
+    }
+}
+
 /// Equation `i` of an if-equation's branches as one equation: `lhs = if c1 then r1 else …`
 /// when every branch has the same left side, else the residuals `0 = if c1 then l1 - r1
 /// else …`.
@@ -537,6 +616,14 @@ pub(super) fn equation_names(def: &ModelDef) -> BTreeSet<String> {
     let mut names = BTreeSet::new();
     for eq in def.equations.iter().chain(&def.initial_equations) {
         equation_names_of(eq, &mut names);
+    }
+    for s in def
+        .algorithms
+        .iter()
+        .chain(&def.initial_algorithms)
+        .flatten()
+    {
+        super::flatten_function::statement_exprs(s, &mut |e| expr_names(e, &mut names));
     }
     for el in &def.elements {
         if let Element::Variable(VarDecl { value: Some(e), .. }) = el {

@@ -223,7 +223,10 @@ impl Lowerer<'_> {
         if self.scope.loop_vars.iter().any(|(v, _)| v == n) {
             return false;
         }
-        if matches!(self.frames.last(), Some(super::flatten_algorithm::Frame::Function(_))) {
+        if matches!(
+            self.frames.last(),
+            Some(super::flatten_algorithm::Frame::Function(_))
+        ) {
             // A function sees its own variables only.
             return self.is_local(n);
         }
@@ -388,7 +391,10 @@ impl Lowerer<'_> {
                     Some(x) => Ok(Lowered::scalar(x.clone(), whole.dim)),
                     None => Err(self.err(
                         i,
-                        format!("index {k} is out of range for `{name}` (1..{})", whole.items.len()),
+                        format!(
+                            "index {k} is out of range for `{name}` (1..{})",
+                            whole.items.len()
+                        ),
                         None,
                     )),
                 }
@@ -397,12 +403,23 @@ impl Lowerer<'_> {
                 let (r, c) = (self.index_value(i)?, self.index_value(j)?);
                 let cols = whole.shape[1];
                 if r == 0 || c == 0 || r > whole.shape[0] || c > cols {
-                    return Err(self.err(e, format!("index ({r}, {c}) is out of range for `{name}`"), None));
+                    return Err(self.err(
+                        e,
+                        format!("index ({r}, {c}) is out of range for `{name}`"),
+                        None,
+                    ));
                 }
-                Ok(Lowered::scalar(whole.items[(r - 1) * cols + c - 1].clone(), whole.dim))
+                Ok(Lowered::scalar(
+                    whole.items[(r - 1) * cols + c - 1].clone(),
+                    whole.dim,
+                ))
             }
             (0, _) => Err(self.err(e, format!("`{name}` is a scalar"), None)),
-            _ => Err(self.err(e, format!("`{name}` takes {} subscript(s)", whole.shape.len()), None)),
+            _ => Err(self.err(
+                e,
+                format!("`{name}` takes {} subscript(s)", whole.shape.len()),
+                None,
+            )),
         }
     }
 
@@ -644,7 +661,11 @@ impl Lowerer<'_> {
         if let Some(f) = self.user_function(name) {
             let outs = self.inline(e, &f, args)?;
             return outs.into_iter().next().ok_or_else(|| {
-                self.err(e, format!("`{name}` has no output to stand for a value"), None)
+                self.err(
+                    e,
+                    format!("`{name}` has no output to stand for a value"),
+                    None,
+                )
             });
         }
         if name == "size" {
@@ -672,7 +693,10 @@ impl Lowerer<'_> {
             return Err(self.err(
                 e,
                 format!("function `{name}` is not supported in equations"),
-                Some("define it as a `function`; the built-in ones are listed in docs/language.md".into()),
+                Some(
+                    "define it as a `function`; the built-in ones are listed in docs/language.md"
+                        .into(),
+                ),
             ));
         };
         want(n)?;

@@ -63,11 +63,43 @@ impl Elaborator<'_> {
 fn is_builtin(name: &str) -> bool {
     matches!(
         name,
-        "der" | "pre" | "edge" | "change" | "initial" | "noEvent" | "smooth" | "sample" | "sum"
-            | "size" | "reinit" | "assert" | "terminate" | "sin" | "cos" | "tan" | "asin"
-            | "acos" | "atan" | "atan2" | "sinh" | "cosh" | "tanh" | "exp" | "log" | "log10"
-            | "sqrt" | "abs" | "sign" | "min" | "max" | "floor" | "ceil" | "integer" | "mod"
-            | "rem" | "div"
+        "der"
+            | "pre"
+            | "edge"
+            | "change"
+            | "initial"
+            | "noEvent"
+            | "smooth"
+            | "sample"
+            | "sum"
+            | "size"
+            | "reinit"
+            | "assert"
+            | "terminate"
+            | "sin"
+            | "cos"
+            | "tan"
+            | "asin"
+            | "acos"
+            | "atan"
+            | "atan2"
+            | "sinh"
+            | "cosh"
+            | "tanh"
+            | "exp"
+            | "log"
+            | "log10"
+            | "sqrt"
+            | "abs"
+            | "sign"
+            | "min"
+            | "max"
+            | "floor"
+            | "ceil"
+            | "integer"
+            | "mod"
+            | "rem"
+            | "div"
     )
 }
 
@@ -89,7 +121,12 @@ fn called_names(def: &ModelDef) -> Vec<String> {
     for eq in def.equations.iter().chain(&def.initial_equations) {
         equation_exprs(eq, &mut visit);
     }
-    for s in def.algorithms.iter().chain(&def.initial_algorithms).flatten() {
+    for s in def
+        .algorithms
+        .iter()
+        .chain(&def.initial_algorithms)
+        .flatten()
+    {
         statement_exprs(s, &mut visit);
     }
     out
@@ -144,7 +181,10 @@ fn equation_exprs(eq: &Equation, f: &mut dyn FnMut(&Expr)) {
                 f(c);
                 b.iter().for_each(|e| equation_exprs(e, f));
             }
-            otherwise.iter().flatten().for_each(|e| equation_exprs(e, f));
+            otherwise
+                .iter()
+                .flatten()
+                .for_each(|e| equation_exprs(e, f));
         }
         Equation::When { branches, .. } => {
             for (c, b) in branches {
@@ -155,7 +195,7 @@ fn equation_exprs(eq: &Equation, f: &mut dyn FnMut(&Expr)) {
     }
 }
 
-fn statement_exprs(s: &Statement, f: &mut dyn FnMut(&Expr)) {
+pub(super) fn statement_exprs(s: &Statement, f: &mut dyn FnMut(&Expr)) {
     match s {
         Statement::Assign { target, value, .. } => {
             f(target);
@@ -175,7 +215,10 @@ fn statement_exprs(s: &Statement, f: &mut dyn FnMut(&Expr)) {
                 f(c);
                 b.iter().for_each(|s| statement_exprs(s, f));
             }
-            otherwise.iter().flatten().for_each(|s| statement_exprs(s, f));
+            otherwise
+                .iter()
+                .flatten()
+                .for_each(|s| statement_exprs(s, f));
         }
         Statement::When { branches, .. } => {
             for (c, b) in branches {
@@ -187,7 +230,9 @@ fn statement_exprs(s: &Statement, f: &mut dyn FnMut(&Expr)) {
             f(range);
             body.iter().for_each(|s| statement_exprs(s, f));
         }
-        Statement::While { condition, body, .. } => {
+        Statement::While {
+            condition, body, ..
+        } => {
             f(condition);
             body.iter().for_each(|s| statement_exprs(s, f));
         }
@@ -220,7 +265,9 @@ impl Lowerer<'_> {
     /// The user function `name` stands for where the lowering is now.
     pub(super) fn user_function(&self, name: &str) -> Option<Rc<FunctionInfo>> {
         let ctx = self.fn_ctx.last()?;
-        self.functions.get(&(ctx.clone(), name.to_string())).cloned()
+        self.functions
+            .get(&(ctx.clone(), name.to_string()))
+            .cloned()
     }
 
     /// The outputs of `f` called with `args` (at `call`), in declaration order.
@@ -233,7 +280,10 @@ impl Lowerer<'_> {
         if self.fn_ctx.len() > MAX_CALL_DEPTH {
             return Err(self.sm.diag(
                 call.span,
-                format!("calls nested more than {MAX_CALL_DEPTH} deep (is `{}` recursive?)", f.full),
+                format!(
+                    "calls nested more than {MAX_CALL_DEPTH} deep (is `{}` recursive?)",
+                    f.full
+                ),
                 Some("recursive functions are not supported".into()),
             ));
         }
@@ -301,14 +351,24 @@ impl Lowerer<'_> {
                 if &val.shape != sh {
                     return Err(self.sm.diag(
                         v.span,
-                        format!("`{}` is declared with size {sh:?} but given {}", v.name.name, val.shape_name()),
+                        format!(
+                            "`{}` is declared with size {sh:?} but given {}",
+                            v.name.name,
+                            val.shape_name()
+                        ),
                         None,
                     ));
                 }
             }
             let local = Local {
                 value: value.map(|l| Lowered { dim, ..l }),
-                shape: shape.or_else(|| if v.dims.is_empty() { Some(Vec::new()) } else { None }),
+                shape: shape.or_else(|| {
+                    if v.dims.is_empty() {
+                        Some(Vec::new())
+                    } else {
+                        None
+                    }
+                }),
                 dim,
                 input: d.input,
             };
@@ -318,11 +378,9 @@ impl Lowerer<'_> {
         }
         for body in &f.def.algorithms {
             if self.statements(body, 0)? == super::flatten_algorithm::Flow::Break {
-                return Err(self.sm.diag(
-                    f.def.name.span,
-                    "`break` outside a loop",
-                    None,
-                ));
+                return Err(self
+                    .sm
+                    .diag(f.def.name.span, "`break` outside a loop", None));
             }
         }
         let Some(Frame::Function(locals)) = self.frames.last() else {
@@ -364,7 +422,11 @@ impl Lowerer<'_> {
                     "input `{}` of `{}` takes {}, got {}",
                     v.name.name,
                     f.def.name.name,
-                    if v.dims.is_empty() { "a scalar" } else { "an array" },
+                    if v.dims.is_empty() {
+                        "a scalar"
+                    } else {
+                        "an array"
+                    },
                     a.shape_name()
                 ),
                 None,
@@ -430,9 +492,19 @@ impl Lowerer<'_> {
             ExprKind::Name(n) => (n.as_str(), &[][..]),
             ExprKind::Index(b, s) => match &b.kind {
                 ExprKind::Name(n) => (n.as_str(), s.as_slice()),
-                _ => return Err(self.sm.diag(target.span, "expected a variable of the function", None)),
+                _ => {
+                    return Err(self.sm.diag(
+                        target.span,
+                        "expected a variable of the function",
+                        None,
+                    ))
+                }
             },
-            _ => return Err(self.sm.diag(target.span, "expected a variable of the function", None)),
+            _ => {
+                return Err(self
+                    .sm
+                    .diag(target.span, "expected a variable of the function", None))
+            }
         };
         let index = match subs {
             [] => None,
@@ -449,10 +521,18 @@ impl Lowerer<'_> {
             return Ok(());
         };
         let Some(local) = locals.get_mut(name) else {
-            return Err(self.sm.diag(target.span, format!("`{name}` is not a variable of this function"), None));
+            return Err(self.sm.diag(
+                target.span,
+                format!("`{name}` is not a variable of this function"),
+                None,
+            ));
         };
         if local.input {
-            return Err(self.sm.diag(target.span, format!("`{name}` is an input and cannot be assigned"), None));
+            return Err(self.sm.diag(
+                target.span,
+                format!("`{name}` is an input and cannot be assigned"),
+                None,
+            ));
         }
         let dim = local.dim;
         match index {
@@ -461,7 +541,10 @@ impl Lowerer<'_> {
                     if *sh != value.shape {
                         return Err(self.sm.diag(
                             target.span,
-                            format!("`{name}` has size {sh:?}; this assigns {}", value.shape_name()),
+                            format!(
+                                "`{name}` has size {sh:?}; this assigns {}",
+                                value.shape_name()
+                            ),
                             None,
                         ));
                     }
@@ -477,7 +560,8 @@ impl Lowerer<'_> {
                     .as_ref()
                     .map(|v| v.items.len())
                     .or_else(|| local.shape.as_ref().and_then(|s| s.first().copied()));
-                let Some(n) = n.filter(|_| local.shape.as_ref().is_none_or(|s| s.len() == 1)) else {
+                let Some(n) = n.filter(|_| local.shape.as_ref().is_none_or(|s| s.len() == 1))
+                else {
                     return Err(self.sm.diag(
                         target.span,
                         format!("`{name}` has no size known here"),
@@ -496,7 +580,11 @@ impl Lowerer<'_> {
                     items: vec![flat::Expr::Const(0.0); n],
                     dim,
                 });
-                cur.items[k - 1] = value.items.into_iter().next().unwrap_or(flat::Expr::Const(0.0));
+                cur.items[k - 1] = value
+                    .items
+                    .into_iter()
+                    .next()
+                    .unwrap_or(flat::Expr::Const(0.0));
             }
         }
         Ok(())
@@ -509,7 +597,11 @@ impl Lowerer<'_> {
         };
         let local = locals.get(name)?;
         Some(local.value.clone().ok_or_else(|| {
-            self.sm.diag(at.span, format!("`{name}` is read before it is assigned"), None)
+            self.sm.diag(
+                at.span,
+                format!("`{name}` is read before it is assigned"),
+                None,
+            )
         }))
     }
 

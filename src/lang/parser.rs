@@ -284,9 +284,7 @@ impl Parser<'_> {
 
     /// The kind of class definition starting here (after an optional `partial`).
     fn class_start(&self) -> Option<ClassKind> {
-        let prefix = |t: &Tok| {
-            matches!(t, Tok::Ident(s) if matches!(s.as_str(), "partial" | "encapsulated" | "pure" | "impure"))
-        };
+        let prefix = |t: &Tok| matches!(t, Tok::Ident(s) if matches!(s.as_str(), "partial" | "encapsulated" | "pure" | "impure"));
         let mut k = 0;
         while prefix(self.peek_at(k)) {
             k += 1;

@@ -49,7 +49,10 @@ impl Parser<'_> {
             return Err(self.sm.diag(
                 self.span(),
                 "an algorithm assigns with `:=`",
-                Some("write `v := expression;`, or move the equation to an `equation` section".into()),
+                Some(
+                    "write `v := expression;`, or move the equation to an `equation` section"
+                        .into(),
+                ),
             ));
         }
         match target.kind {
