@@ -130,6 +130,11 @@ fn what_spindle_does_not_support_is_named() {
             "`record` definitions are not supported",
         ),
         (
+            "model M\n  parameter SI.Mass m = 1;\nend M;",
+            (2, 13),
+            "declarations of type `SI.Mass` are not supported: only `Real`, `Integer` and `Boolean`",
+        ),
+        (
             "function f\n  input Real u;\nend f;",
             (1, 10),
             "`f` is a function, not a model that can be run",

@@ -283,6 +283,11 @@ fn algorithm_and_function_errors_name_the_place() {
     assert_eq!((l, c), (10, 12));
     assert_eq!(m, "`f` takes 1 argument(s), got 2");
 
+    let endless = "function f\n  input Real u;\n  output Real y;\nalgorithm\n  y := u;\n  while true loop\n  end while;\nend f;\nmodel M\n  Real x(start = 1, fixed = true);\nequation\n  der(x) = f(x);\nend M;";
+    let (l, c, m) = error(endless);
+    assert_eq!((l, c), (6, 9));
+    assert!(m.contains("an endless loop"), "{m}");
+
     let both_places = "model M\n  Real x(start = 0, fixed = true);\n  discrete Real d(start = 0);\nequation\n  der(x) = 1;\nalgorithm\n  d := 1;\n  when x > 0.5 then\n    d := 2;\n  end when;\nend M;";
     let (l, c, m) = error(both_places);
     assert_eq!((l, c), (7, 3));

@@ -18,7 +18,8 @@ use super::flatten::Lowerer;
 use super::flatten_expr::{Dim, Lowered};
 use super::*;
 
-/// Statements run by one section (or one function call) before it is refused as endless.
+/// Statements and loop iterations run by one section (or by one call written in an
+/// equation, the calls it makes included) before it is refused as endless.
 const MAX_STEPS: usize = 1_000_000;
 
 /// A value larger than this (in expression nodes) is given a variable of its own when
@@ -82,6 +83,7 @@ impl Lowerer<'_> {
             self.fm.equations.len(),
             self.intermediates,
         );
+        self.steps = 0;
         self.frames.push(Frame::Model(ModelValues::default()));
         let _ = self.statements(body, 0);
         let probe = self.frames.pop();
@@ -98,6 +100,7 @@ impl Lowerer<'_> {
         for id in probe.continuous.keys().chain(&probe.in_when) {
             start.values.insert(*id, self.entry_value(*id));
         }
+        self.steps = 0;
         self.frames.push(Frame::Model(start));
         let flow = self.statements(body, 0);
         let Some(Frame::Model(done)) = self.frames.pop() else {
@@ -169,14 +172,7 @@ impl Lowerer<'_> {
         if depth > super::super::parser::MAX_DEPTH {
             return Err(self.sm.diag(s.span(), "statements nested too deeply", None));
         }
-        self.steps += 1;
-        if self.steps > MAX_STEPS {
-            return Err(self.sm.diag(
-                s.span(),
-                format!("more than {MAX_STEPS} statements run (an endless loop?)"),
-                None,
-            ));
-        }
+        self.tick(s.span())?;
         match s {
             Statement::Assign {
                 target,
@@ -222,6 +218,19 @@ impl Lowerer<'_> {
             }
         }
         Ok(Flow::Next)
+    }
+
+    /// Counts one statement or loop iteration against [`MAX_STEPS`].
+    fn tick(&mut self, span: Span) -> Result<(), Diagnostic> {
+        self.steps += 1;
+        if self.steps > MAX_STEPS {
+            return Err(self.sm.diag(
+                span,
+                format!("more than {MAX_STEPS} statements and loop iterations run (an endless loop?)"),
+                None,
+            ));
+        }
+        Ok(())
     }
 
     /// `e` as the statement sees it: the current values of assigned variables in place
@@ -453,6 +462,7 @@ impl Lowerer<'_> {
             flatten::loop_values(range, self.scope, self.sm)?
         };
         for x in values {
+            self.tick(range.span)?;
             self.scope.loop_vars.push((var.name.clone(), x));
             let flow = self.statements(body, depth + 1);
             self.scope.loop_vars.pop();
@@ -509,6 +519,7 @@ impl Lowerer<'_> {
         depth: usize,
     ) -> Result<Flow, Diagnostic> {
         loop {
+            self.tick(condition.span)?;
             let (_, known) = self.read_scalar(condition, "a while-condition")?;
             let Some(go) = known else {
                 return Err(self.sm.diag(

@@ -305,6 +305,10 @@ impl Lowerer<'_> {
         for a in args {
             bound.push(self.expr(a)?);
         }
+        if self.frames.is_empty() {
+            // A call written in an equation: its own budget of statements.
+            self.steps = 0;
+        }
         self.frames.push(Frame::Function(HashMap::new()));
         self.fn_ctx.push(f.full.clone());
         let saved_loops = std::mem::take(&mut self.scope.loop_vars);

@@ -667,7 +667,7 @@ impl Parser<'_> {
                 Tok::Ident(s) if s == "Real" => ParamType::Real,
                 Tok::Ident(s) if s == "Integer" => ParamType::Integer,
                 Tok::Ident(s) if s == "Boolean" => ParamType::Boolean,
-                _ => return Err(self.unexpected("`Real`, `Integer` or `Boolean`")),
+                _ => return Err(self.unsupported_type()),
             };
             self.bump();
             let mut dims = self.subscripts()?;
@@ -709,7 +709,7 @@ impl Parser<'_> {
                 return Ok(Element::Variable(v));
             }
             if !self.eat_kw("Real") {
-                return Err(self.unexpected("`Real`"));
+                return Err(self.unsupported_type());
             }
             let mut dims = self.subscripts()?;
             let name = self.ident("a name")?;
@@ -786,6 +786,34 @@ impl Parser<'_> {
             description,
             span: start.to(end),
         }))
+    }
+
+    /// The error for a declaration whose type is not `Real`, `Integer` or `Boolean`.
+    fn unsupported_type(&self) -> Diagnostic {
+        match self.peek() {
+            Tok::Ident(s) if !is_keyword(s) => self.sm.diag(
+                self.span(),
+                format!(
+                    "declarations of type `{}` are not supported: only `Real`, `Integer` and `Boolean`",
+                    self.dotted_name_here(s)
+                ),
+                Some("write the unit as an attribute, e.g. `parameter Real m(unit = \"kg\")`; `type` definitions and `Modelica.Units.SI` are not supported yet".into()),
+            ),
+            _ => self.unexpected("`Real`, `Integer` or `Boolean`"),
+        }
+    }
+
+    /// The dotted name starting with `first` here, read without consuming it.
+    fn dotted_name_here(&self, first: &str) -> String {
+        let mut name = first.to_string();
+        let mut k = 1;
+        while self.peek_at(k) == &Tok::Dot {
+            let Tok::Ident(part) = self.peek_at(k + 1) else { break };
+            name.push('.');
+            name.push_str(part);
+            k += 2;
+        }
+        name
     }
 
     /// `Real`, `Integer` or `Boolean` (not followed by `.`, which would name a class).
