@@ -390,3 +390,112 @@ fn export_check_covers_fmi3() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The library rotor `Rotors.RigidRotor4` exported on its own as FMI 3.0: its vector
+/// ports (`fBearing[4]` in, `bearingPosition[4]`… out) are array variables with their
+/// `Dimension`, fmpy validates the FMU, and fmpy's runs — the spin speed and the force
+/// array set as inputs and the initial tilt as a parameter, all from fmpy — equal the
+/// same rotor driven by constant sources in a native netlist
+/// (`tests/models/rigid_rotor4_driven.mo`, the unbalance and the offset given with `-p`
+/// at export).
+#[test]
+fn array_port_block_as_fmi3_matches_the_block_in_a_native_netlist() {
+    let dir = scratch("fmi3-block-rotor");
+    let fmu = export(
+        &dir,
+        "rotor4",
+        &[
+            "--block",
+            "Rotors.RigidRotor4",
+            "--fmi",
+            "3",
+            "-p",
+            "e=2e-5",
+            "-p",
+            "y0=1e-4",
+        ],
+    );
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let (_, layout) =
+        spindle_fmi::description3::from_xml3(std::str::from_utf8(&xml).unwrap()).unwrap();
+    let arrays: Vec<(&str, &[usize])> = layout
+        .arrays
+        .iter()
+        .map(|(name, _, dims)| (name.as_str(), dims.as_slice()))
+        .collect();
+    assert!(arrays.contains(&("fBearing", &[4][..])), "{arrays:?}");
+    let xml = String::from_utf8(xml).unwrap();
+    for (name, causality, n) in [
+        ("fBearing", "input", 4),
+        ("bearingPosition", "output", 4),
+        ("sensorVelocity", "output", 4),
+        ("cgAngle", "output", 2),
+    ] {
+        let at = xml
+            .find(&format!(r#"<Float64 name="{name}""#))
+            .unwrap_or_else(|| panic!("{name} is not one variable:\n{xml}"));
+        let element = &xml[at..at + xml[at..].find("</Float64>").expect("children")];
+        assert!(
+            element.contains(&format!(r#"causality="{causality}""#)),
+            "{element}"
+        );
+        assert!(
+            element.contains(&format!(r#"<Dimension start="{n}"/>"#)),
+            "{element}"
+        );
+        assert!(
+            !xml.contains(&format!(r#"name="{name}[1]""#)),
+            "{name} has element variables"
+        );
+    }
+    let columns = [
+        "bearingPosition[1]",
+        "bearingPosition[2]",
+        "bearingPosition[3]",
+        "bearingPosition[4]",
+        "sensorVelocity[1]",
+        "sensorVelocity[2]",
+        "sensorVelocity[3]",
+        "sensorVelocity[4]",
+        "cgAngle[1]",
+        "cgAngle[2]",
+        "phi",
+    ];
+    let settings = ["omega=1000", "fBearing=20 -10 5 15", "thetaY0=1e-3"];
+    let netlist = model("tests/models/rigid_rotor4_driven.mo");
+
+    let cs = dir.join("cs.csv");
+    fmpy_run(&fmu, &cs, &settings);
+    let native = dir.join("native.csv");
+    spindle_ok(&["simulate", &netlist, "--out", native.to_str().unwrap()]);
+    let d = max_difference_relative_to_range(&cs, &native, &columns);
+    eprintln!(
+        "Rotors.RigidRotor4: fmpy FMI 3.0 Co-Simulation vs the native netlist, {d:e} of the range"
+    );
+    // The same integration of the same system: bit for bit, as for the models above.
+    assert_eq!(d, 0.0, "CS vs native: {d:e} of the range");
+    // The tilt set from fmpy took effect (the default is 0).
+    let (h, rows) = read_csv(&cs);
+    let tilt = h.iter().position(|c| c == "cgAngle[1]").unwrap();
+    assert_eq!(rows[0][tilt], 1e-3, "thetaY0 set from fmpy");
+
+    let me = dir.join("me.csv");
+    let mut me_settings = settings.to_vec();
+    me_settings.extend(["--model-exchange", "--rtol=1e-10"]);
+    fmpy_run(&fmu, &me, &me_settings);
+    let tight = dir.join("native_tight.csv");
+    spindle_ok(&[
+        "simulate",
+        &netlist,
+        "--rtol",
+        "1e-10",
+        "--out",
+        tight.to_str().unwrap(),
+    ]);
+    let d = max_difference_relative_to_range(&me, &tight, &columns);
+    eprintln!(
+        "Rotors.RigidRotor4: fmpy FMI 3.0 Model Exchange vs the native netlist, {d:e} of the range"
+    );
+    assert!(d < 1e-6, "ME vs native: {d:e} of the range");
+    let _ = std::fs::remove_dir_all(&dir);
+}

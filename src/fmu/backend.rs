@@ -301,6 +301,10 @@ fn override_expr(value: &ParamValue, unit: &str, shadowing: &[&str]) -> Result<S
             .ok_or_else(|| format!("a value in {u} cannot be written in the model language here; export the FMU with -p instead"))?;
         factors.push(format!("{name}^({e})"));
     }
+    if factors.is_empty() {
+        // a dimensionless unit with a name (rad, sr): the number alone
+        return Ok(number);
+    }
     Ok(format!("({number})*{}", factors.join("*")))
 }
 

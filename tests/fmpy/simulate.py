@@ -2,6 +2,9 @@
 
 usage: simulate.py FMU OUT_CSV [--interval=DT] [--model-exchange] [--rtol=R] [NAME=VALUE ...]
 
+A VALUE with spaces ("20 -10 5 15") is the start value of an FMI 3.0 array, its elements
+row-major.
+
 Simulates from the DefaultExperiment's startTime to its stopTime with one fmi2DoStep per
 communication step DT (default: the DefaultExperiment stepSize; fmpy would otherwise
 widen it to keep at most 1000 steps) or, with --model-exchange, as a Model Exchange FMU
@@ -53,6 +56,8 @@ def main():
             interval = float(v)
         elif k == "--rtol":
             options["relative_tolerance"] = float(v)
+        elif " " in v.strip():
+            start_values[k] = [float(x) for x in v.split()]
         else:
             start_values[k] = float(v)
     problems = validate_fmu(fmu)
