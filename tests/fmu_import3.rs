@@ -285,3 +285,99 @@ fn fmi3_fmus_run_as_co_simulation_and_model_exchange_blocks() {
     assert!((me - -0.837_077_450_3).abs() < 1e-6, "x0(5) = {me}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The netlists of `tests/models/fmu_block3` with the StateSpace FMU beside them.
+fn state_space_netlists(test: &str) -> PathBuf {
+    let dir = scratch(test);
+    let models = Path::new(WORKSPACE).join("tests/models/fmu_block3");
+    for e in std::fs::read_dir(models).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    std::fs::copy(reference3("StateSpace"), dir.join("StateSpace.fmu")).unwrap();
+    dir
+}
+
+/// The columns `y[1]`…`y[3]` of a result, row by row, with the time.
+fn outputs_y(csv: &Path) -> Vec<[f64; 4]> {
+    let (header, rows) = read_csv(csv);
+    let col = |c: &str| {
+        header
+            .iter()
+            .position(|h| h == c)
+            .unwrap_or_else(|| panic!("no {c} in {header:?}"))
+    };
+    let cols = [col("time"), col("y[1]"), col("y[2]"), col("y[3]")];
+    rows.iter().map(|r| cols.map(|c| r[c])).collect()
+}
+
+#[test]
+fn state_space_arrays_are_vector_ports_of_fmu_blocks() {
+    let dir = state_space_netlists("import3-state-space-blocks");
+    // `check` lists the FMU's array variables as one port each, with its size.
+    let o = spindle_ok(&["check", dir.join("StateSpaceCs.mo").to_str().unwrap()]);
+    let listing = text(&o);
+    assert!(listing.contains("input u[3]"), "{listing}");
+    assert!(listing.contains("output y[3]"), "{listing}");
+    assert!(!listing.contains("u[1]"), "element ports in\n{listing}");
+
+    let input = dir.join("u.csv");
+    std::fs::write(&input, "time,u[1],u[2],u[3]\n0,0.5,-2,3\n1,0.5,-2,3\n").unwrap();
+    let fmu = reference3("StateSpace");
+    let fmu = fmu.to_str().unwrap();
+    for (netlist, interface, extra) in [
+        ("StateSpaceCs.mo", "cs", &[][..]),
+        ("StateSpaceMe.mo", "me", &["--rtol", "1e-8"][..]),
+    ] {
+        let block = dir.join(format!("block-{interface}.csv"));
+        spindle_ok(&[
+            "simulate",
+            dir.join(netlist).to_str().unwrap(),
+            "--out",
+            block.to_str().unwrap(),
+        ]);
+        let alone = dir.join(format!("alone-{interface}.csv"));
+        let mut args = vec![
+            "simulate",
+            fmu,
+            "--interface",
+            interface,
+            "--stop",
+            "1",
+            "--step",
+            "0.05",
+            "--input",
+            input.to_str().unwrap(),
+            "--out",
+            alone.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        spindle_ok(&args);
+        let (b, a) = (outputs_y(&block), outputs_y(&alone));
+        assert_eq!(b.len(), 21, "{netlist}");
+        // The same FMU calls (CS) or the same states integrated with the same settings
+        // (ME): the vector connections change nothing, bit for bit.
+        assert_eq!(b, a, "{netlist}: the block and simulate X.fmu differ");
+        // y = u·e^t (A = B = C = D = I, x0 = 0), to the FMU's and the integrator's error.
+        let last = b.last().unwrap();
+        let want = [0.5, -2.0, 3.0].map(|u| u * last[0].exp());
+        for (y, w) in last[1..].iter().zip(want) {
+            assert!(
+                (y - w).abs() < 1e-3 * w.abs(),
+                "{netlist}: y = {y}, u·e^t = {w}"
+            );
+        }
+    }
+
+    // A vector of two into the three-element input: the sizes, at the connection.
+    let bad = dir.join("StateSpaceSizes.mo");
+    let o = spindle(&["check", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = text(&o);
+    assert!(
+        err.contains("`mux.y` (2 elements) to `ss.u` (3 elements)"),
+        "{err}"
+    );
+    assert!(err.contains("StateSpaceSizes.mo:11:3"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -154,8 +154,8 @@ impl CoSimulationBlock {
                 );
             }
         }
-        let (in_specs, inputs) = ports(md, Causality::Input)?;
-        let (out_specs, outputs) = ports(md, Causality::Output)?;
+        let (in_specs, inputs) = ports(md, fmu.layout3.as_deref(), Causality::Input)?;
+        let (out_specs, outputs) = ports(md, fmu.layout3.as_deref(), Causality::Output)?;
         let initial: Vec<f64> = md
             .variables
             .iter()

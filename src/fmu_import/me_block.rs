@@ -266,8 +266,8 @@ impl ModelExchangeBlock {
             return Err("the FMU does not implement Model Exchange".into());
         }
         let shape = MeShape::of(md);
-        let (in_specs, inputs) = ports(md, Causality::Input)?;
-        let (out_specs, outputs) = ports(md, Causality::Output)?;
+        let (in_specs, inputs) = ports(md, fmu.layout3.as_deref(), Causality::Input)?;
+        let (out_specs, outputs) = ports(md, fmu.layout3.as_deref(), Causality::Output)?;
         let output_starts = md
             .variables
             .iter()

@@ -8,6 +8,7 @@ use spindle_components::{ParamValue, PortSpec};
 use spindle_fmi::description::{
     Causality, ModelDescription, ScalarVariable, UnitDefinition, VariableType,
 };
+use spindle_fmi::description3::Layout3;
 use spindle_fmi::import::CallError;
 
 use super::instance::Instance;
@@ -135,18 +136,39 @@ fn array_element(name: &str) -> Option<(&str, usize)> {
     (!base.is_empty()).then_some((base, i))
 }
 
-/// The ports of one causality: one scalar port per variable, except that consecutive
-/// variables `base[1]` … `base[n]` of the same kind and unit (an exported vector) are
-/// one vector port `base` of size n.
+/// The array a scalar of the description belongs to, and its 0-based position in it:
+/// for an FMI 3.0 FMU the array variable it was flattened from (any rank, row-major;
+/// also an array of one element), for FMI 2.0 a name `base[i]`.
+fn array_position(
+    layout: Option<&Layout3>,
+    index: usize,
+    v: &ScalarVariable,
+) -> Option<(String, usize)> {
+    let Some(layout) = layout else {
+        return array_element(&v.name).map(|(base, i)| (base.to_string(), i - 1));
+    };
+    let e = layout.elements.get(index)?;
+    let (name, _, _) = layout.arrays.iter().find(|(_, vr, _)| *vr == e.vr)?;
+    Some((name.clone(), e.index))
+}
+
+/// The ports of one causality: one scalar port per variable, except that an array —
+/// an FMI 3.0 array variable (given `layout`, the FMU's 3.0 layout), or consecutive
+/// FMI 2.0 variables `base[1]` … `base[n]` of the same kind and unit (an exported
+/// vector) — is one vector port `base` of its number of elements.
 pub(super) fn ports(
     md: &ModelDescription,
+    layout: Option<&Layout3>,
     causality: Causality,
 ) -> Result<(Vec<PortSpec>, Vec<Channel>), String> {
     let mut specs: Vec<PortSpec> = Vec::new();
     let mut channels: Vec<Channel> = Vec::new();
     // the array base of the last port, while it can still grow
     let mut open: Option<String> = None;
-    for v in md.variables.iter().filter(|v| v.causality == causality) {
+    for (index, v) in md.variables.iter().enumerate() {
+        if v.causality != causality {
+            continue;
+        }
         let Some(kind) = kind_of(v) else {
             return Err(format!(
                 "{causality} {:?} is a String: only Real, Integer and Boolean ports are supported",
@@ -154,10 +176,10 @@ pub(super) fn ports(
             ));
         };
         let (unit, scale) = port_unit(md, v)?;
-        let element = array_element(&v.name);
-        let extends = match (element, &open, specs.last(), channels.last()) {
+        let element = array_position(layout, index, v);
+        let extends = match (&element, &open, specs.last(), channels.last()) {
             (Some((base, i)), Some(b), Some(last), Some(c)) => {
-                b == base && i == last.size + 1 && last.unit == unit && c.kind == kind
+                b == base && *i == last.size && last.unit == unit && c.kind == kind
             }
             _ => false,
         };
@@ -173,7 +195,7 @@ pub(super) fn ports(
             continue;
         }
         let (name, first) = match element {
-            Some((base, 1)) => (base.to_string(), true),
+            Some((base, 0)) => (base, true),
             _ => (v.name.clone(), false),
         };
         open = first.then(|| name.clone());
@@ -347,13 +369,48 @@ mod tests {
             .collect();
         // an element in another unit starts a port of its own
         md.variables.push(real("s[3]", Some("N")));
-        let (specs, channels) = ports(&md, Causality::Output).unwrap();
+        let (specs, channels) = ports(&md, None, Causality::Output).unwrap();
         let shape: Vec<(&str, usize)> = specs.iter().map(|p| (p.name.as_str(), p.size)).collect();
         assert_eq!(
             shape,
             [("p", 3), ("q", 1), ("r[2]", 1), ("s", 2), ("s[3]", 1)]
         );
         assert_eq!(channels.len(), 8);
+    }
+
+    #[test]
+    fn an_fmi3_array_of_any_rank_is_one_vector_port_named_after_it() {
+        use spindle_fmi::description3::{Element3, Type3};
+        let mut md = description();
+        let names = ["M[1,1]", "M[1,2]", "M[2,1]", "M[2,2]", "k", "v[1]", "w[1]"];
+        md.variables = names.iter().map(|n| real(n, Some("m"))).collect();
+        // M: a 2×2 array (vr 5); k: a scalar (vr 6); v: an array of one element (vr 7);
+        // w[1]: a scalar whose name only looks like an element (vr 8)
+        let element = |vr: u32, index: usize, len: usize| Element3 {
+            name: String::new(),
+            vr,
+            index,
+            len,
+            ty: Type3::Float64,
+            structural: false,
+        };
+        let layout = Layout3 {
+            elements: vec![
+                element(5, 0, 4),
+                element(5, 1, 4),
+                element(5, 2, 4),
+                element(5, 3, 4),
+                element(6, 0, 1),
+                element(7, 0, 1),
+                element(8, 0, 1),
+            ],
+            arrays: vec![("M".into(), 5, vec![2, 2]), ("v".into(), 7, vec![1])],
+            ..Layout3::default()
+        };
+        let (specs, channels) = ports(&md, Some(&layout), Causality::Output).unwrap();
+        let shape: Vec<(&str, usize)> = specs.iter().map(|p| (p.name.as_str(), p.size)).collect();
+        assert_eq!(shape, [("M", 4), ("k", 1), ("v", 1), ("w[1]", 1)]);
+        assert_eq!(channels.len(), 7);
     }
 
     #[test]
