@@ -320,6 +320,11 @@ fn state_space_arrays_are_vector_ports_of_fmu_blocks() {
     assert!(listing.contains("input u[3]"), "{listing}");
     assert!(listing.contains("output y[3]"), "{listing}");
     assert!(!listing.contains("u[1]"), "element ports in\n{listing}");
+    // and so does `doc` of the FMU, as the block it makes
+    let o = spindle_ok(&["doc", dir.join("StateSpace.fmu").to_str().unwrap()]);
+    let page = text(&o);
+    assert!(page.contains("inputs (1):\n  u[3] "), "{page}");
+    assert!(page.contains("outputs (1):\n  y[3] "), "{page}");
 
     let input = dir.join("u.csv");
     std::fs::write(&input, "time,u[1],u[2],u[3]\n0,0.5,-2,3\n1,0.5,-2,3\n").unwrap();
