@@ -287,7 +287,7 @@ fn fmi3_fmus_run_as_co_simulation_and_model_exchange_blocks() {
 }
 
 /// The netlists of `tests/models/fmu_block3` with the StateSpace FMU beside them.
-fn state_space_netlists(test: &str) -> PathBuf {
+fn fmu_block3_netlists(test: &str) -> PathBuf {
     let dir = scratch(test);
     let models = Path::new(WORKSPACE).join("tests/models/fmu_block3");
     for e in std::fs::read_dir(models).unwrap() {
@@ -313,7 +313,7 @@ fn outputs_y(csv: &Path) -> Vec<[f64; 4]> {
 
 #[test]
 fn state_space_arrays_are_vector_ports_of_fmu_blocks() {
-    let dir = state_space_netlists("import3-state-space-blocks");
+    let dir = fmu_block3_netlists("import3-state-space-blocks");
     // `check` lists the FMU's array variables as one port each, with its size.
     let o = spindle_ok(&["check", dir.join("StateSpaceCs.mo").to_str().unwrap()]);
     let listing = text(&o);
@@ -384,5 +384,80 @@ fn state_space_arrays_are_vector_ports_of_fmu_blocks() {
         "{err}"
     );
     assert!(err.contains("StateSpaceSizes.mo:11:3"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Spindle's own FMI 3.0 export of a block with vector ports, imported: the rotor of
+/// `tests/models/rigid_rotor4_driven.mo` exported with its parameters and run as an
+/// `Fmi.ModelExchange` block in the same netlist (`fmu_block3/Rotor4Imported.mo`),
+/// its array input and outputs connected as vectors, matches the native rotor.
+#[test]
+fn an_exported_array_port_block_imported_as_fmi3_matches_the_native_block() {
+    let dir = fmu_block3_netlists("import3-rotor4");
+    let fmu = dir.join("Rotor4.fmu");
+    spindle_ok(&[
+        "export",
+        "--fmi",
+        "3",
+        "--block",
+        "Rotors.RigidRotor4",
+        "-p",
+        "e=2e-5",
+        "-p",
+        "y0=1e-4",
+        "-p",
+        "thetaY0=1e-3",
+        "-o",
+        fmu.to_str().unwrap(),
+    ]);
+    let imported = dir.join("imported.csv");
+    spindle_ok(&[
+        "simulate",
+        dir.join("Rotor4Imported.mo").to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    let native = dir.join("native.csv");
+    spindle_ok(&[
+        "simulate",
+        &model("tests/models/rigid_rotor4_driven.mo"),
+        "--out",
+        native.to_str().unwrap(),
+    ]);
+    let (ih, irows) = read_csv(&imported);
+    let (nh, nrows) = read_csv(&native);
+    assert_eq!(irows.len(), nrows.len(), "same output grid");
+    let col = |h: &[String], c: &str| {
+        h.iter()
+            .position(|x| x == c)
+            .unwrap_or_else(|| panic!("no column {c} in {h:?}"))
+    };
+    let mut columns: Vec<String> = Vec::new();
+    for (port, n) in [
+        ("bearingPosition", 4),
+        ("sensorVelocity", 4),
+        ("cgAngle", 2),
+    ] {
+        columns.extend((1..=n).map(|i| format!("{port}[{i}]")));
+    }
+    columns.push("phi".into());
+    let mut worst: f64 = 0.0;
+    for c in &columns {
+        let (i, n) = (col(&ih, c), col(&nh, c));
+        let (lo, hi) = nrows.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| {
+            (lo.min(r[n]), hi.max(r[n]))
+        });
+        assert!(hi > lo, "{c} is constant: a useless comparison");
+        for (a, b) in irows.iter().zip(&nrows) {
+            assert_eq!(a[0], b[0], "same times");
+            worst = worst.max((a[i] - b[n]).abs() / (hi - lo));
+        }
+    }
+    eprintln!(
+        "Rotors.RigidRotor4 as an imported FMI 3.0 ME block vs native: {worst:e} of the range"
+    );
+    // The same equations on the same integrator at rtol 1e-6; the FMU's Jacobian is
+    // taken by finite differences, the native block's is exact.
+    assert!(worst < 1e-6, "imported vs native: {worst:e} of the range");
     let _ = std::fs::remove_dir_all(&dir);
 }
