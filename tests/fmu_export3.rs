@@ -499,3 +499,129 @@ fn array_port_block_as_fmi3_matches_the_block_in_a_native_netlist() {
     assert!(d < 1e-6, "ME vs native: {d:e} of the range");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A model in equations with an `Integer` parameter (`tests/models/sampled_counter.mo`):
+/// the 3.0 export declares it `Int32`, fmpy validates the FMU and sets it through
+/// `fmi3SetInt32` (3 instead of 2), and fmpy's Co-Simulation equals `spindle simulate
+/// -p increment=3` bit for bit and the closed form y(2) = 2 + 9·3 exactly, its Model
+/// Exchange (the samples as time events) matches native; the low-level checks read,
+/// set and refuse Int32 values (wrong type, wrong nValues, unknown value reference,
+/// a fixed parameter after initialisation).
+#[test]
+fn integer_parameter_is_int32_in_fmi3_and_set_from_fmpy() {
+    let m = "tests/models/sampled_counter.mo";
+    let dir = scratch("fmi3-int32");
+    let fmu = export3(&dir, "counter", m);
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let xml = String::from_utf8(xml).unwrap();
+    let at = xml
+        .find(r#"<Int32 name="increment""#)
+        .unwrap_or_else(|| panic!("increment is not Int32:\n{xml}"));
+    let element = &xml[at..at + xml[at..].find("/>").unwrap()];
+    assert!(element.contains(r#"causality="parameter""#), "{element}");
+    assert!(element.contains(r#"start="2""#), "{element}");
+
+    let native = |rtol: &str, out: &Path| {
+        spindle_ok(&[
+            "simulate",
+            &model(m),
+            "-p",
+            "increment=3",
+            "--rtol",
+            rtol,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+    };
+    let cs = dir.join("cs.csv");
+    fmpy_run(&fmu, &cs, &["increment=3"]);
+    let cs_native = dir.join("cs_native.csv");
+    native("1e-8", &cs_native);
+    let d = max_difference_relative_to_range(&cs, &cs_native, &["y"]);
+    eprintln!("{m}: fmpy FMI 3.0 Co-Simulation vs spindle simulate, {d:e} of the range");
+    assert_eq!(d, 0.0, "CS vs native: {d:e} of the range");
+    let (h, rows) = read_csv(&cs);
+    let y = h.iter().position(|c| c == "y").unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!((last[0], last[y]), (2.0, 29.0), "y(2) = 2 + 9·increment");
+
+    let me = dir.join("me.csv");
+    fmpy_run(
+        &fmu,
+        &me,
+        &["increment=3", "--model-exchange", "--rtol=1e-10"],
+    );
+    let me_native = dir.join("me_native.csv");
+    native("1e-10", &me_native);
+    let d = max_difference_relative_to_range(&me, &me_native, &["y"]);
+    eprintln!("{m}: fmpy FMI 3.0 Model Exchange vs spindle simulate, {d:e} of the range");
+    assert!(d < 1e-6, "ME vs native: {d:e} of the range");
+    let last = read_csv(&me).1.pop().unwrap();
+    assert_eq!(last[1], 29.0, "every sample counted in Model Exchange");
+
+    let work = dir.join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let o = run_fmpy(
+        "lowlevel3.py",
+        &[fmu.to_str().unwrap(), work.to_str().unwrap()],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "lowlevel3.py died:\n{stdout}");
+    let results: Vec<serde_json::Value> =
+        serde_json::from_str(stdout.lines().last().expect("a JSON line")).unwrap();
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| r["ok"] != serde_json::Value::Bool(true))
+        .map(|r| format!("{}: {}", r["check"], r["detail"]))
+        .collect();
+    assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
+    for want in [
+        "Int32 parameter set in initialisation reads back",
+        "Int32 get of a Float64 variable",
+        "Float64 get of an Int32 variable",
+        "Int32 get with nValues that is not the size",
+        "Int32 unknown value reference",
+        "a fixed Int32 parameter cannot be set after initialisation",
+        "script ran to the end",
+    ] {
+        assert!(
+            results.iter().any(|r| r["check"] == want),
+            "check {want:?} did not run"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `export --check` sets, initialises and reads back an Int32 parameter through the
+/// 3.0 API (and an Integer one through the 2.0 API), here of a netlist whose gain is a
+/// whole-number model parameter (`tests/models/integer_gain.mo`).
+#[test]
+fn export_check_covers_integer_parameters() {
+    let dir = scratch("export-check-int32");
+    for fmi in ["2", "3"] {
+        let out = dir.join(format!("gain{fmi}.fmu"));
+        let o = spindle_ok(&[
+            "export",
+            &model("tests/models/integer_gain.mo"),
+            "--fmi",
+            fmi,
+            "-o",
+            out.to_str().unwrap(),
+            "--check",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("all 1 settable parameters were set, initialised and read back unchanged"),
+            "FMI {fmi}: {err}"
+        );
+        let xml = spindle_fmi::archive::read_entry(&out, "modelDescription.xml").unwrap();
+        let xml = String::from_utf8(xml).unwrap();
+        let want = if fmi == "3" {
+            r#"<Int32 name="n""#
+        } else {
+            r#"<Integer start="3"/>"#
+        };
+        assert!(xml.contains(want), "FMI {fmi}:\n{xml}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

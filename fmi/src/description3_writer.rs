@@ -42,6 +42,9 @@ pub enum Type3 {
         /// Value reference of the state this variable is the derivative of.
         derivative: Option<u32>,
     },
+    Int32 {
+        start: Vec<i32>,
+    },
     Boolean {
         start: Vec<bool>,
     },
@@ -51,12 +54,14 @@ impl Type3 {
     pub fn element_name(&self) -> &'static str {
         match self {
             Type3::Float64 { .. } => "Float64",
+            Type3::Int32 { .. } => "Int32",
             Type3::Boolean { .. } => "Boolean",
         }
     }
     fn start_count(&self) -> usize {
         match self {
             Type3::Float64 { start, .. } => start.len(),
+            Type3::Int32 { start } => start.len(),
             Type3::Boolean { start } => start.len(),
         }
     }
@@ -458,6 +463,12 @@ fn write_variable(w: &mut W, v: &Variable3) -> std::io::Result<()> {
             }
             if let Some(d) = derivative {
                 texts.push(("derivative", d.to_string()));
+            }
+        }
+        Type3::Int32 { start } => {
+            if !start.is_empty() {
+                let s: Vec<String> = start.iter().map(i32::to_string).collect();
+                texts.push(("start", s.join(" ")));
             }
         }
         Type3::Boolean { start } => {

@@ -157,6 +157,7 @@ pub fn model_view(m: &model::Model) -> ModelView {
         params: sys.parameters(),
         model_params: m.parameters.clone(),
         calculated: m.calculated.clone(),
+        integer_params: m.integer_parameters.clone(),
         states,
         state_nominals: sys.nominals()[..sys.state_count()].to_vec(),
         event_indicators: sys.root_count(),
@@ -617,6 +618,7 @@ impl Oscillator {
             params: vec![],
             model_params: vec![],
             calculated: Default::default(),
+            integer_params: Default::default(),
             states: vec![],
             state_nominals: vec![],
             event_indicators: 0,
@@ -707,6 +709,7 @@ impl Oscillator {
             ],
             model_params: vec![],
             calculated: Default::default(),
+            integer_params: Default::default(),
             states: vec![
                 (vi("mass.s", "m", "position state"), self.x0[0]),
                 (vi("mass.w", "m/s", "velocity state"), self.x0[1]),

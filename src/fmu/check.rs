@@ -191,11 +191,13 @@ fn binary_checks(
 /// A settable parameter and the value the check gives it.
 enum Probe {
     Real(u32, f64),
+    Integer(u32, i32),
     Boolean(u32, bool),
 }
 
 /// A value near the start value, so that a set that is ignored shows on read-back;
-/// Booleans keep their start value (flipping one may select another model structure).
+/// Integers and Booleans keep their start value (another count or flag may select
+/// another model structure).
 fn probe(v: &ScalarVariable) -> Option<Probe> {
     if v.causality != Causality::Parameter {
         return None;
@@ -204,6 +206,7 @@ fn probe(v: &ScalarVariable) -> Option<Probe> {
         VariableType::Real { start: Some(x), .. } => {
             Some(Probe::Real(v.value_reference, x * (1.0 + 2f64.powi(-20))))
         }
+        VariableType::Integer { start: Some(n) } => Some(Probe::Integer(v.value_reference, *n)),
         VariableType::Boolean { start: Some(b) } => Some(Probe::Boolean(v.value_reference, *b)),
         _ => None,
     }
@@ -231,6 +234,7 @@ fn round_trip(fmu: &Path, scratch: &Path, md: &ModelDescription) -> Result<Strin
     for (name, p) in &probes {
         match p {
             Probe::Real(vr, x) => s.set_real(&[*vr], &[*x]),
+            Probe::Integer(vr, n) => s.set_integer(&[*vr], &[*n]),
             Probe::Boolean(vr, b) => s.set_boolean(&[*vr], &[*b]),
         }
         .map_err(|e| format!("setting parameter {name} before initialisation failed: {e}"))?;
@@ -241,6 +245,7 @@ fn round_trip(fmu: &Path, scratch: &Path, md: &ModelDescription) -> Result<Strin
     for (name, p) in &probes {
         let ok = match p {
             Probe::Real(vr, x) => read(&s, name, |s| s.get_real(&[*vr]))? == [*x],
+            Probe::Integer(vr, n) => read(&s, name, |s| s.get_integer(&[*vr]))? == [*n],
             Probe::Boolean(vr, b) => read(&s, name, |s| s.get_boolean(&[*vr]))? == [*b],
         };
         if !ok {

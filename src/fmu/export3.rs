@@ -84,6 +84,10 @@ fn documentation_html(view: &ModelView, md: &ModelDescription3, offer_me: bool) 
                 unit.clone().unwrap_or_default(),
                 start.iter().map(|x| format!("{x}")).collect::<Vec<_>>(),
             ),
+            Type3::Int32 { start } => (
+                String::new(),
+                start.iter().map(i32::to_string).collect::<Vec<_>>(),
+            ),
             Type3::Boolean { start } => (
                 String::new(),
                 start.iter().map(bool::to_string).collect::<Vec<_>>(),

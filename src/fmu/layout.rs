@@ -31,6 +31,8 @@ pub struct ModelView {
     /// Model parameter names and block parameter paths computed from model parameters:
     /// exported as `calculatedParameter`, never set on their own.
     pub calculated: BTreeSet<String>,
+    /// Model parameters declared `Integer`: exported as integer variables.
+    pub integer_params: BTreeSet<String>,
     /// Continuous states with start values.
     pub states: Vec<(VariableInfo, f64)>,
     /// The declared nominal magnitude of each state (same order), exported as the
@@ -136,6 +138,9 @@ pub enum VarKind {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum VarType {
     Real,
+    /// A whole number (a model parameter declared `Integer`): FMI 2.0 `Integer`, FMI
+    /// 3.0 `Int32`.
+    Integer,
     Boolean,
 }
 
@@ -226,6 +231,11 @@ fn is_bool(v: &ParamValue) -> bool {
     matches!(v, ParamValue::Bool(_))
 }
 
+/// A scalar whole number that fits a 32-bit integer variable.
+fn is_whole_32(v: &ParamValue) -> bool {
+    matches!(v, ParamValue::Real(x) if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX))
+}
+
 /// Causality, variability and start of a parameter scalar: a value computed from model
 /// parameters is a `calculatedParameter` (FMI 2.0 gives it no start value); model
 /// parameters are fixed because changing one re-evaluates the model.
@@ -299,6 +309,8 @@ pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, Str
         for (index, p) in view.model_params.iter().enumerate() {
             let ty = if is_bool(&p.value) {
                 VarType::Boolean
+            } else if view.integer_params.contains(&p.name) && is_whole_32(&p.value) {
+                VarType::Integer
             } else {
                 VarType::Real
             };
@@ -541,6 +553,9 @@ pub fn model_description(
                     },
                     nominal: v.nominal,
                 },
+                VarType::Integer => VariableType::Integer {
+                    start: v.start.map(|x| x as i32),
+                },
                 VarType::Boolean => VariableType::Boolean {
                     start: v.start.map(|x| x != 0.0),
                 },
@@ -602,7 +617,7 @@ pub fn documentation_html(view: &ModelView, vars: &[FmuVar], guid: &str, offer_m
     for v in vars {
         let start = v.start.map_or(String::new(), |s| match v.ty {
             VarType::Boolean => (s != 0.0).to_string(),
-            VarType::Real => format!("{s}"),
+            VarType::Real | VarType::Integer => format!("{s}"),
         });
         h.push_str(&format!(
             "<tr><td><code>{}</code></td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>\n",
@@ -610,7 +625,7 @@ pub fn documentation_html(view: &ModelView, vars: &[FmuVar], guid: &str, offer_m
             v.vr,
             v.causality,
             v.variability,
-            match v.ty { VarType::Real => "Real", VarType::Boolean => "Boolean" },
+            match v.ty { VarType::Real => "Real", VarType::Integer => "Integer", VarType::Boolean => "Boolean" },
             esc(&v.unit),
             esc(&start),
             esc(&v.description)

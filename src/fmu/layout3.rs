@@ -238,6 +238,10 @@ fn variable3(v: &Var3, vars: &[FmuVar], vars3: &[Var3]) -> Variable3 {
                 _ => None,
             },
         },
+        // a whole number within 32 bits (the layout's rule for Integer variables)
+        VarType::Integer => Type3::Int32 {
+            start: starts.iter().map(|x| *x as i32).collect(),
+        },
         VarType::Boolean => Type3::Boolean {
             start: starts.iter().map(|x| *x != 0.0).collect(),
         },

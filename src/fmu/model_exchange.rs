@@ -253,6 +253,11 @@ impl MeModel {
                 .map_err(|e| format!("at t = {} s: {e}", self.t))?;
             self.next_time_event = self.system.next_time_event(te.max(self.t));
             self.system.set_time_event(self.next_time_event);
+            // states a block sets itself at the event (a `sample()` clause's discrete
+            // variables) jump, as in `spindle simulate`: the importer reads them anew
+            if self.system.states_set_at(self.t, &mut self.y) {
+                upd.states_changed = true;
+            }
             self.solved = false;
             upd.log.push(format!("time event at t = {} s", self.t));
         }

@@ -57,6 +57,9 @@ pub struct Model {
     /// Parameters computed from the top-level ones (model-level names and block
     /// `instance.parameter` paths), re-evaluated whenever those change.
     pub calculated: std::collections::BTreeSet<String>,
+    /// The top-level parameters declared `Integer` (their values are whole numbers;
+    /// an FMU exports them as integer variables).
+    pub integer_parameters: std::collections::BTreeSet<String>,
     pub sources: Vec<SourceFile>,
 }
 
@@ -104,6 +107,7 @@ impl Model {
             experiment: flat.experiment,
             parameters: flat.parameters,
             calculated: flat.calculated,
+            integer_parameters: Default::default(),
             sources,
         }
     }

@@ -56,7 +56,34 @@ impl ParametricModel {
     /// reading or parsing any model text.
     pub fn instantiate(&self, overrides: &[Override]) -> Result<Model, Diagnostics> {
         let (flat, system) = crate::lang::load_parsed(&self.parsed, overrides)?;
-        Ok(Model::from_parts(flat, system))
+        let mut model = Model::from_parts(flat, system);
+        model.integer_parameters = self.integer_parameters(&model);
+        Ok(model)
+    }
+
+    /// The scalar top-level parameters of `model` that its class declares `Integer`.
+    fn integer_parameters(&self, model: &Model) -> std::collections::BTreeSet<String> {
+        use crate::lang::ast::{Element, ParamType};
+        let Some(class) = self
+            .parsed
+            .main
+            .models
+            .iter()
+            .find(|c| c.name.name == model.name)
+        else {
+            return Default::default();
+        };
+        class
+            .elements
+            .iter()
+            .filter_map(|e| match e {
+                Element::Parameter(p) if p.ty == ParamType::Integer && p.dims.is_empty() => {
+                    Some(p.name.name.clone())
+                }
+                _ => None,
+            })
+            .filter(|n| model.parameters.iter().any(|p| &p.name == n))
+            .collect()
     }
 
     /// The main file, as diagnostics name it.

@@ -3,7 +3,7 @@
 usage: lowlevel3.py FMU WORKDIR
 
 Works on any Spindle 3.0 export with Float64 outputs (scalars or arrays) and at least one
-continuous state. Prints one JSON line: a list of {"check": name, "ok": bool, "detail":
+continuous state; an export with Int32 parameters gets the Int32 checks too. Prints one JSON line: a list of {"check": name, "ok": bool, "detail":
 text}. Exit status 0 even when checks fail (the Rust test reports them); a crash of the
 Python process is a failure by itself.
 """
@@ -25,6 +25,7 @@ OUTPUTS = [v for v in MD.modelVariables if v.causality == "output" and v.type ==
 OUT_VRS = [v.valueReference for v in OUTPUTS]
 N_OUT = sum(int(np.prod(v.shape)) if v.shape else 1 for v in OUTPUTS)
 STEP = float(MD.defaultExperiment.stepSize)
+INT32 = [v for v in MD.modelVariables if v.type == "Int32" and v.causality == "parameter"]
 RESULTS = []
 LOG = []
 
@@ -118,6 +119,30 @@ def state_checks():
     refused("event mode in Co-Simulation", lambda: slave("c", eventModeUsed=True), "eventModeUsed")
 
 
+def int32_checks():
+    if not INT32:
+        return
+    vr, start = INT32[0].valueReference, int(INT32[0].start)
+    s = slave("int32")
+    s.enterInitializationMode(startTime=0.0)
+    got = s.getInt32([vr])
+    check("Int32 parameter reads its start value", got == [start], got)
+    s.setInt32([vr], [start + 1])
+    got = s.getInt32([vr])
+    check("Int32 parameter set in initialisation reads back", got == [start + 1], got)
+    refused("Int32 get of a Float64 variable", lambda: s.getInt32([0]), "is Float64, not Int32")
+    refused("Float64 get of an Int32 variable", lambda: s.getFloat64([vr]), "is Int32, not Float64")
+    refused("Int32 get with nValues that is not the size", lambda: s.getInt32([vr], 2), "nValues")
+    refused("Int32 unknown value reference", lambda: s.setInt32([999999], [1]), "unknown value reference 999999")
+    s.exitInitializationMode()
+    t, _ = run(s, 0.0, 1)
+    got = s.getInt32([vr])
+    check("Int32 parameter keeps its value after initialisation", got == [start + 1], got)
+    refused("a fixed Int32 parameter cannot be set after initialisation", lambda: s.setInt32([vr], [start]), "fixed parameter")
+    s.terminate()
+    s.freeInstance()
+
+
 def model_exchange_checks():
     if MD.modelExchange is None:
         return
@@ -146,6 +171,7 @@ def model_exchange_checks():
 def main():
     try:
         state_checks()
+        int32_checks()
         model_exchange_checks()
         check("script ran to the end", True)
     except Exception:

@@ -204,8 +204,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
         // SAFETY: `vr` has `nvr` elements, per the standard.
         let vrs = unsafe { slice(frame, inst, "fmi2GetInteger", "vr", vr, nvr) }?;
         // SAFETY: `value` has `nvr` elements, per the standard.
-        let _ = unsafe { slice_mut(frame, inst, "fmi2GetInteger", "value", value, nvr) }?;
-        ok(inst.no_such_type("fmi2GetInteger", vrs, true))
+        let out = unsafe { slice_mut(frame, inst, "fmi2GetInteger", "value", value, nvr) }?;
+        ok(inst.get_integer("fmi2GetInteger", vrs, out))
     })
 }
 
@@ -276,8 +276,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
         // SAFETY: `vr` has `nvr` elements, per the standard.
         let vrs = unsafe { slice(frame, inst, "fmi2SetInteger", "vr", vr, nvr) }?;
         // SAFETY: `value` has `nvr` elements, per the standard.
-        let _ = unsafe { slice(frame, inst, "fmi2SetInteger", "value", value, nvr) }?;
-        ok(inst.no_such_type("fmi2SetInteger", vrs, false))
+        let vals = unsafe { slice(frame, inst, "fmi2SetInteger", "value", value, nvr) }?;
+        ok(inst.set_integer("fmi2SetInteger", vrs, vals))
     })
 }
 

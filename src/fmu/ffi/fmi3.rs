@@ -328,6 +328,66 @@ pub unsafe extern "C" fn fmi3SetFloat64(
 /// # Safety
 /// The FMI 3.0 contract of this function: pointers valid as the standard describes.
 #[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *mut fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    let call = "fmi3GetInt32";
+    with_instance(instance, call, |inst, frame| {
+        // SAFETY: `valueReferences` has `nValueReferences` elements, per the standard.
+        let vrs = unsafe {
+            slice(
+                frame,
+                inst,
+                call,
+                "valueReferences",
+                valueReferences,
+                nValueReferences,
+            )
+        }?;
+        // SAFETY: `values` has `nValues` elements, per the standard.
+        let out = unsafe { slice_mut(frame, inst, call, "values", values, nValues) }?;
+        ok(inst.get_int32(vrs, out))
+    })
+    .into()
+}
+
+/// # Safety
+/// The FMI 3.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetInt32(
+    instance: fmi3Instance,
+    valueReferences: *const fmi3ValueReference,
+    nValueReferences: usize,
+    values: *const fmi3Int32,
+    nValues: usize,
+) -> fmi3Status {
+    let call = "fmi3SetInt32";
+    with_instance(instance, call, |inst, frame| {
+        // SAFETY: `valueReferences` has `nValueReferences` elements, per the standard.
+        let vrs = unsafe {
+            slice(
+                frame,
+                inst,
+                call,
+                "valueReferences",
+                valueReferences,
+                nValueReferences,
+            )
+        }?;
+        // SAFETY: `values` has `nValues` elements, per the standard.
+        let vals = unsafe { slice(frame, inst, call, "values", values, nValues) }?;
+        ok(inst.set_int32(vrs, vals))
+    })
+    .into()
+}
+
+/// # Safety
+/// The FMI 3.0 contract of this function: pointers valid as the standard describes.
+#[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi3GetBoolean(
     instance: fmi3Instance,
     valueReferences: *const fmi3ValueReference,
@@ -446,7 +506,6 @@ absent_types! {
     fmi3GetUInt8, fmi3SetUInt8: fmi3UInt8;
     fmi3GetInt16, fmi3SetInt16: fmi3Int16;
     fmi3GetUInt16, fmi3SetUInt16: fmi3UInt16;
-    fmi3GetInt32, fmi3SetInt32: fmi3Int32;
     fmi3GetUInt32, fmi3SetUInt32: fmi3UInt32;
     fmi3GetInt64, fmi3SetInt64: fmi3Int64;
     fmi3GetUInt64, fmi3SetUInt64: fmi3UInt64;

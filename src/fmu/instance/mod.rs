@@ -481,7 +481,26 @@ impl Instance {
         Ok(())
     }
 
-    /// This FMU has no Integer or String variables: any value reference is unknown.
+    /// `fmi2GetInteger` (FMI 3.0's `fmi3GetInt32` too): the Integer variables.
+    pub fn get_integer(&mut self, call: &str, vrs: &[fmi2ValueReference], out: &mut [i32]) -> Res {
+        self.require(call, self.get_modes())?;
+        for (vr, o) in vrs.iter().zip(out.iter_mut()) {
+            // an Integer variable holds a whole number within 32 bits (the layout's rule)
+            *o = self.get_value(call, *vr, VarType::Integer)? as i32;
+        }
+        Ok(())
+    }
+
+    /// `fmi2SetInteger` (FMI 3.0's `fmi3SetInt32` too): the Integer variables.
+    pub fn set_integer(&mut self, call: &str, vrs: &[fmi2ValueReference], vals: &[i32]) -> Res {
+        self.require(call, self.set_modes())?;
+        for (vr, x) in vrs.iter().zip(vals) {
+            self.set_value(call, *vr, VarType::Integer, f64::from(*x))?;
+        }
+        Ok(())
+    }
+
+    /// This FMU has no String variables: any value reference is unknown.
     pub fn no_such_type(&mut self, call: &str, vrs: &[fmi2ValueReference], get: bool) -> Res {
         let modes = if get {
             self.get_modes()

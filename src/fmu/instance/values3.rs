@@ -14,6 +14,7 @@ use super::{Instance, Res};
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub enum Type3 {
     Float64,
+    Int32,
     Boolean,
 }
 
@@ -21,6 +22,7 @@ impl Type3 {
     fn name(self) -> &'static str {
         match self {
             Type3::Float64 => "Float64",
+            Type3::Int32 => "Int32",
             Type3::Boolean => "Boolean",
         }
     }
@@ -43,6 +45,7 @@ impl Instance {
                 Role::Time | Role::EventIndicators(_) => Type3::Float64,
                 Role::Elements(e) => match self.vars[e[0] as usize].ty {
                     VarType::Real => Type3::Float64,
+                    VarType::Integer => Type3::Int32,
                     VarType::Boolean => Type3::Boolean,
                 },
             };
@@ -127,6 +130,22 @@ impl Instance {
         let scalars: Vec<u32> = vars.iter().flat_map(elements).collect();
         let values: Vec<fmi2Boolean> = values.iter().map(|b| fmi2Boolean::from(*b != 0)).collect();
         self.set_boolean(&scalars, &values)
+    }
+
+    /// `fmi3GetInt32`.
+    pub fn get_int32(&mut self, vrs: &[u32], out: &mut [i32]) -> Res {
+        let call = "fmi3GetInt32";
+        let vars = self.resolve3(call, vrs, Type3::Int32, out.len())?;
+        let scalars: Vec<u32> = vars.iter().flat_map(elements).collect();
+        self.get_integer(call, &scalars, out)
+    }
+
+    /// `fmi3SetInt32`.
+    pub fn set_int32(&mut self, vrs: &[u32], values: &[i32]) -> Res {
+        let call = "fmi3SetInt32";
+        let vars = self.resolve3(call, vrs, Type3::Int32, values.len())?;
+        let scalars: Vec<u32> = vars.iter().flat_map(elements).collect();
+        self.set_integer(call, &scalars, values)
     }
 
     /// The get and set functions of the types this FMU has no variables of: any value
