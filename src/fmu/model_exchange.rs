@@ -14,8 +14,8 @@
 //! direction it moves in, so a restart on the surface (a hall edge snapped onto, a
 //! bounce) does not fire at once. Time events come from
 //! the blocks' next time event: evaluations up to it see its left limit, and at
-//! `fmi2NewDiscreteStates` on it the sampled subsystems step and the next one is
-//! announced.
+//! `fmi2NewDiscreteStates` on it the sampled subsystems step, the states blocks set
+//! themselves there jump, and the next one is announced.
 
 use spindle_components::System;
 use spindle_solver::DaeSystem;
