@@ -625,3 +625,62 @@ fn export_check_covers_integer_parameters() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A when-counter on a relation (`tests/models/crossing_counter.mo`): exported as 3.0
+/// (its internal states under quoted structured names), fmpy validates it, its Int32
+/// offset is set from fmpy (5), and the count fmpy reads is the native one exactly in
+/// Co-Simulation and in Model Exchange (the crossings located by fmpy's CVode on the
+/// event indicator), the sine to the band of the other Model Exchange tests.
+#[test]
+fn when_counter_on_a_relation_as_fmi3_matches_native() {
+    let m = "tests/models/crossing_counter.mo";
+    let dir = scratch("fmi3-crossing-counter");
+    let fmu = export3(&dir, "crossings", m);
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let xml = String::from_utf8(xml).unwrap();
+    assert!(xml.contains(r#"<Int32 name="offset""#), "{xml}");
+    assert!(
+        xml.contains(r#"name="CrossingCounter.&apos;$event1&apos;""#),
+        "{xml}"
+    );
+    for (interface, rtol, extra) in [
+        ("Co-Simulation", "1e-8", &[][..]),
+        (
+            "Model Exchange",
+            "1e-10",
+            &["--model-exchange", "--rtol=1e-10"][..],
+        ),
+    ] {
+        let run = dir.join("fmpy.csv");
+        let mut args = vec!["offset=5"];
+        args.extend_from_slice(extra);
+        fmpy_run(&fmu, &run, &args);
+        let native = dir.join("native.csv");
+        spindle_ok(&[
+            "simulate",
+            &model(m),
+            "-p",
+            "offset=5",
+            "--rtol",
+            rtol,
+            "--out",
+            native.to_str().unwrap(),
+        ]);
+        let count = max_difference_relative_to_range(&run, &native, &["count"]);
+        let sine = max_difference_relative_to_range(&run, &native, &["s"]);
+        eprintln!(
+            "{m}: fmpy FMI 3.0 {interface} vs native: count {count:e}, sine {sine:e} of the range"
+        );
+        assert_eq!(count, 0.0, "{interface}: the count differs");
+        if interface == "Co-Simulation" {
+            assert_eq!(sine, 0.0, "{interface}: the sine differs");
+        } else {
+            assert!(sine < 1e-6, "{interface}: the sine differs by {sine:e}");
+        }
+        let (h, rows) = read_csv(&run);
+        let c = h.iter().position(|x| x == "count").unwrap();
+        // three upward crossings in 3 s (t = 0.08, 1.08, 2.08 s) plus the offset
+        assert_eq!(rows.last().unwrap()[c], 8.0, "{interface}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -709,34 +709,73 @@ fn legal_combination(c: Causality, v: Variability, i: Option<Initial>) -> bool {
     )
 }
 
-/// Whether `name` follows `variableNamingConvention="structured"`: dotted identifiers,
-/// each optionally followed by `[i,j,…]` with unsigned integers, or `der(name)`.
+/// Whether `name` follows `variableNamingConvention="structured"`: dotted parts, each
+/// an identifier or a quoted identifier (`'pre(x)'`: any printable characters but `'`
+/// and `\`, which are escaped as `\'` and `\\`), optionally followed by `[i,j,…]` with
+/// unsigned integers; or `der(name)`, `der(name, order)`.
 pub fn is_structured_name(name: &str) -> bool {
     let inner = name
         .strip_prefix("der(")
         .and_then(|s| s.strip_suffix(')'))
-        .map(|s| s.split(',').next().unwrap_or(s))
-        .unwrap_or(name);
-    !inner.is_empty()
-        && inner.split('.').all(|part| {
-            let (id, idx) = match part.find('[') {
-                Some(p) => (&part[..p], Some(&part[p..])),
-                None => (part, None),
-            };
-            let mut chars = id.chars();
-            let ok_id = matches!(chars.next(), Some(c) if c == '_' || c.is_ascii_alphabetic())
-                && chars.all(|c| c == '_' || c.is_ascii_alphanumeric());
-            let ok_idx = match idx {
-                None => true,
-                Some(s) => s
-                    .strip_prefix('[')
-                    .and_then(|s| s.strip_suffix(']'))
-                    .is_some_and(|s| {
-                        s.split(',').all(|n| {
-                            !n.trim().is_empty() && n.trim().chars().all(|c| c.is_ascii_digit())
-                        })
-                    }),
-            };
-            ok_id && ok_idx
+        .map(|s| match s.rsplit_once(',') {
+            Some((n, order)) if order.trim().chars().all(|c| c.is_ascii_digit()) => n,
+            _ => s,
         })
+        .unwrap_or(name);
+    let mut rest = inner;
+    loop {
+        let Some(after) = structured_part(rest) else {
+            return false;
+        };
+        match after.strip_prefix('.') {
+            Some(next) => rest = next,
+            None => return after.is_empty(),
+        }
+    }
+}
+
+/// The text after one part of a structured name at the start of `s` (an identifier or a
+/// quoted one, with an optional index), if there is one.
+fn structured_part(s: &str) -> Option<&str> {
+    let after = if let Some(q) = s.strip_prefix('\'') {
+        let mut chars = q.char_indices();
+        let mut len = 0;
+        let end = loop {
+            match chars.next()? {
+                (i, '\'') if len > 0 => break i + 1,
+                (_, '\\') => {
+                    let (_, c) = chars.next()?;
+                    if !matches!(
+                        c,
+                        '\'' | '"' | '?' | '\\' | 'a' | 'b' | 'f' | 'n' | 'r' | 't' | 'v'
+                    ) {
+                        return None;
+                    }
+                }
+                (_, c) if c == '\'' || c.is_control() => return None,
+                _ => {}
+            }
+            len += 1;
+        };
+        &q[end..]
+    } else {
+        let mut chars = s.char_indices();
+        match chars.next() {
+            Some((_, c)) if c == '_' || c.is_ascii_alphabetic() => {}
+            _ => return None,
+        }
+        let end = chars
+            .find(|(_, c)| !(*c == '_' || c.is_ascii_alphanumeric()))
+            .map_or(s.len(), |(i, _)| i);
+        &s[end..]
+    };
+    let Some(index) = after.strip_prefix('[') else {
+        return Some(after);
+    };
+    let close = index.find(']')?;
+    let digits_ok = index[..close].split(',').all(|n| {
+        let n = n.trim();
+        !n.is_empty() && n.chars().all(|c| c.is_ascii_digit())
+    });
+    digits_ok.then_some(&index[close + 1..])
 }

@@ -217,10 +217,18 @@ fn structured_names() {
         "a.b[1,2]",
         "der(x)",
         "_a1.b_2[10]",
+        "counter.'pre(n)'",
+        "counter.'$event1'",
+        "der(counter.'$event1')",
+        "a.'b.c'.d[2]",
+        "'it\\'s'",
     ] {
         assert!(is_structured_name(ok), "{ok}");
     }
-    for bad in ["", "1x", "a..b", "a[]", "a[x]", "a b", "a.", "a[1"] {
+    for bad in [
+        "", "1x", "a..b", "a[]", "a[x]", "a b", "a.", "a[1", "''", "a.'b", "a.'b'c", "'a'b'",
+        "a.$b",
+    ] {
         assert!(!is_structured_name(bad), "{bad}");
     }
 }

@@ -231,6 +231,34 @@ fn is_bool(v: &ParamValue) -> bool {
     matches!(v, ParamValue::Bool(_))
 }
 
+/// `name` as an FMI structured name: unchanged when it is one, else its last part (after
+/// the instance path) quoted, so that a block's internal state names (`pre(n)`,
+/// `$event1`) are legal: `counter.'pre(n)'`.
+pub fn structured_name(name: &str) -> String {
+    if spindle_fmi::description::is_structured_name(name) {
+        return name.to_string();
+    }
+    // the last `.` outside parentheses and brackets ends the instance path
+    let mut depth = 0i32;
+    let mut split = None;
+    for (i, c) in name.char_indices() {
+        match c {
+            '(' | '[' => depth += 1,
+            ')' | ']' => depth -= 1,
+            '.' if depth == 0 => split = Some(i),
+            _ => {}
+        }
+    }
+    let (path, last) = match split {
+        Some(i) if spindle_fmi::description::is_structured_name(&name[..i]) => {
+            (&name[..=i], &name[i + 1..])
+        }
+        _ => ("", name),
+    };
+    let quoted = last.replace('\\', "\\\\").replace('\'', "\\'");
+    format!("{path}'{quoted}'")
+}
+
 /// A scalar whole number that fits a 32-bit integer variable.
 fn is_whole_32(v: &ParamValue) -> bool {
     matches!(v, ParamValue::Real(x) if x.fract() == 0.0 && x.abs() <= f64::from(i32::MAX))
@@ -354,7 +382,7 @@ pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, Str
     if iface.states {
         for (i, (v, _)) in view.states.iter().enumerate() {
             push(
-                v.name.clone(),
+                structured_name(&v.name),
                 VarKind::State(i),
                 VarType::Real,
                 &v.unit,
@@ -366,7 +394,7 @@ pub fn variables(view: &ModelView, iface: &Interface) -> Result<Vec<FmuVar>, Str
         }
         for (i, (v, _)) in view.states.iter().enumerate() {
             push(
-                format!("der({})", v.name),
+                format!("der({})", structured_name(&v.name)),
                 VarKind::Derivative(i),
                 VarType::Real,
                 &per_second(&v.unit),
