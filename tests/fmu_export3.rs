@@ -390,3 +390,297 @@ fn export_check_covers_fmi3() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The library rotor `Rotors.RigidRotor4` exported on its own as FMI 3.0: its vector
+/// ports (`fBearing[4]` in, `bearingPosition[4]`… out) are array variables with their
+/// `Dimension`, fmpy validates the FMU, and fmpy's runs — the spin speed and the force
+/// array set as inputs and the initial tilt as a parameter, all from fmpy — equal the
+/// same rotor driven by constant sources in a native netlist
+/// (`tests/models/rigid_rotor4_driven.mo`, the unbalance and the offset given with `-p`
+/// at export).
+#[test]
+fn array_port_block_as_fmi3_matches_the_block_in_a_native_netlist() {
+    let dir = scratch("fmi3-block-rotor");
+    let fmu = export(
+        &dir,
+        "rotor4",
+        &[
+            "--block",
+            "Rotors.RigidRotor4",
+            "--fmi",
+            "3",
+            "-p",
+            "e=2e-5",
+            "-p",
+            "y0=1e-4",
+        ],
+    );
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let (_, layout) =
+        spindle_fmi::description3::from_xml3(std::str::from_utf8(&xml).unwrap()).unwrap();
+    let arrays: Vec<(&str, &[usize])> = layout
+        .arrays
+        .iter()
+        .map(|(name, _, dims)| (name.as_str(), dims.as_slice()))
+        .collect();
+    assert!(arrays.contains(&("fBearing", &[4][..])), "{arrays:?}");
+    let xml = String::from_utf8(xml).unwrap();
+    for (name, causality, n) in [
+        ("fBearing", "input", 4),
+        ("bearingPosition", "output", 4),
+        ("sensorVelocity", "output", 4),
+        ("cgAngle", "output", 2),
+    ] {
+        let at = xml
+            .find(&format!(r#"<Float64 name="{name}""#))
+            .unwrap_or_else(|| panic!("{name} is not one variable:\n{xml}"));
+        let element = &xml[at..at + xml[at..].find("</Float64>").expect("children")];
+        assert!(
+            element.contains(&format!(r#"causality="{causality}""#)),
+            "{element}"
+        );
+        assert!(
+            element.contains(&format!(r#"<Dimension start="{n}"/>"#)),
+            "{element}"
+        );
+        assert!(
+            !xml.contains(&format!(r#"name="{name}[1]""#)),
+            "{name} has element variables"
+        );
+    }
+    let columns = [
+        "bearingPosition[1]",
+        "bearingPosition[2]",
+        "bearingPosition[3]",
+        "bearingPosition[4]",
+        "sensorVelocity[1]",
+        "sensorVelocity[2]",
+        "sensorVelocity[3]",
+        "sensorVelocity[4]",
+        "cgAngle[1]",
+        "cgAngle[2]",
+        "phi",
+    ];
+    let settings = ["omega=1000", "fBearing=20 -10 5 15", "thetaY0=1e-3"];
+    let netlist = model("tests/models/rigid_rotor4_driven.mo");
+
+    let cs = dir.join("cs.csv");
+    fmpy_run(&fmu, &cs, &settings);
+    let native = dir.join("native.csv");
+    spindle_ok(&["simulate", &netlist, "--out", native.to_str().unwrap()]);
+    let d = max_difference_relative_to_range(&cs, &native, &columns);
+    eprintln!(
+        "Rotors.RigidRotor4: fmpy FMI 3.0 Co-Simulation vs the native netlist, {d:e} of the range"
+    );
+    // The same integration of the same system: bit for bit, as for the models above.
+    assert_eq!(d, 0.0, "CS vs native: {d:e} of the range");
+    // The tilt set from fmpy took effect (the default is 0).
+    let (h, rows) = read_csv(&cs);
+    let tilt = h.iter().position(|c| c == "cgAngle[1]").unwrap();
+    assert_eq!(rows[0][tilt], 1e-3, "thetaY0 set from fmpy");
+
+    let me = dir.join("me.csv");
+    let mut me_settings = settings.to_vec();
+    me_settings.extend(["--model-exchange", "--rtol=1e-10"]);
+    fmpy_run(&fmu, &me, &me_settings);
+    let tight = dir.join("native_tight.csv");
+    spindle_ok(&[
+        "simulate",
+        &netlist,
+        "--rtol",
+        "1e-10",
+        "--out",
+        tight.to_str().unwrap(),
+    ]);
+    let d = max_difference_relative_to_range(&me, &tight, &columns);
+    eprintln!(
+        "Rotors.RigidRotor4: fmpy FMI 3.0 Model Exchange vs the native netlist, {d:e} of the range"
+    );
+    assert!(d < 1e-6, "ME vs native: {d:e} of the range");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A model in equations with an `Integer` parameter (`tests/models/sampled_counter.mo`):
+/// the 3.0 export declares it `Int32`, fmpy validates the FMU and sets it through
+/// `fmi3SetInt32` (3 instead of 2), and fmpy's Co-Simulation equals `spindle simulate
+/// -p increment=3` bit for bit and the closed form y(2) = 2 + 9·3 exactly, its Model
+/// Exchange (the samples as time events) matches native; the low-level checks read,
+/// set and refuse Int32 values (wrong type, wrong nValues, unknown value reference,
+/// a fixed parameter after initialisation).
+#[test]
+fn integer_parameter_is_int32_in_fmi3_and_set_from_fmpy() {
+    let m = "tests/models/sampled_counter.mo";
+    let dir = scratch("fmi3-int32");
+    let fmu = export3(&dir, "counter", m);
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let xml = String::from_utf8(xml).unwrap();
+    let at = xml
+        .find(r#"<Int32 name="increment""#)
+        .unwrap_or_else(|| panic!("increment is not Int32:\n{xml}"));
+    let element = &xml[at..at + xml[at..].find("/>").unwrap()];
+    assert!(element.contains(r#"causality="parameter""#), "{element}");
+    assert!(element.contains(r#"start="2""#), "{element}");
+
+    let native = |rtol: &str, out: &Path| {
+        spindle_ok(&[
+            "simulate",
+            &model(m),
+            "-p",
+            "increment=3",
+            "--rtol",
+            rtol,
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+    };
+    let cs = dir.join("cs.csv");
+    fmpy_run(&fmu, &cs, &["increment=3"]);
+    let cs_native = dir.join("cs_native.csv");
+    native("1e-8", &cs_native);
+    let d = max_difference_relative_to_range(&cs, &cs_native, &["y"]);
+    eprintln!("{m}: fmpy FMI 3.0 Co-Simulation vs spindle simulate, {d:e} of the range");
+    assert_eq!(d, 0.0, "CS vs native: {d:e} of the range");
+    let (h, rows) = read_csv(&cs);
+    let y = h.iter().position(|c| c == "y").unwrap();
+    let last = rows.last().unwrap();
+    assert_eq!((last[0], last[y]), (2.0, 29.0), "y(2) = 2 + 9·increment");
+
+    let me = dir.join("me.csv");
+    fmpy_run(
+        &fmu,
+        &me,
+        &["increment=3", "--model-exchange", "--rtol=1e-10"],
+    );
+    let me_native = dir.join("me_native.csv");
+    native("1e-10", &me_native);
+    let d = max_difference_relative_to_range(&me, &me_native, &["y"]);
+    eprintln!("{m}: fmpy FMI 3.0 Model Exchange vs spindle simulate, {d:e} of the range");
+    assert!(d < 1e-6, "ME vs native: {d:e} of the range");
+    let last = read_csv(&me).1.pop().unwrap();
+    assert_eq!(last[1], 29.0, "every sample counted in Model Exchange");
+
+    let work = dir.join("work");
+    std::fs::create_dir_all(&work).unwrap();
+    let o = run_fmpy(
+        "lowlevel3.py",
+        &[fmu.to_str().unwrap(), work.to_str().unwrap()],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "lowlevel3.py died:\n{stdout}");
+    let results: Vec<serde_json::Value> =
+        serde_json::from_str(stdout.lines().last().expect("a JSON line")).unwrap();
+    let failed: Vec<String> = results
+        .iter()
+        .filter(|r| r["ok"] != serde_json::Value::Bool(true))
+        .map(|r| format!("{}: {}", r["check"], r["detail"]))
+        .collect();
+    assert!(failed.is_empty(), "failed checks:\n{}", failed.join("\n"));
+    for want in [
+        "Int32 parameter set in initialisation reads back",
+        "Int32 get of a Float64 variable",
+        "Float64 get of an Int32 variable",
+        "Int32 get with nValues that is not the size",
+        "Int32 unknown value reference",
+        "a fixed Int32 parameter cannot be set after initialisation",
+        "script ran to the end",
+    ] {
+        assert!(
+            results.iter().any(|r| r["check"] == want),
+            "check {want:?} did not run"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `export --check` sets, initialises and reads back an Int32 parameter through the
+/// 3.0 API (and an Integer one through the 2.0 API), here of a netlist whose gain is a
+/// whole-number model parameter (`tests/models/integer_gain.mo`).
+#[test]
+fn export_check_covers_integer_parameters() {
+    let dir = scratch("export-check-int32");
+    for fmi in ["2", "3"] {
+        let out = dir.join(format!("gain{fmi}.fmu"));
+        let o = spindle_ok(&[
+            "export",
+            &model("tests/models/integer_gain.mo"),
+            "--fmi",
+            fmi,
+            "-o",
+            out.to_str().unwrap(),
+            "--check",
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(
+            err.contains("all 1 settable parameters were set, initialised and read back unchanged"),
+            "FMI {fmi}: {err}"
+        );
+        let xml = spindle_fmi::archive::read_entry(&out, "modelDescription.xml").unwrap();
+        let xml = String::from_utf8(xml).unwrap();
+        let want = if fmi == "3" {
+            r#"<Int32 name="n""#
+        } else {
+            r#"<Integer start="3"/>"#
+        };
+        assert!(xml.contains(want), "FMI {fmi}:\n{xml}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A when-counter on a relation (`tests/models/crossing_counter.mo`): exported as 3.0
+/// (its internal states under quoted structured names), fmpy validates it, its Int32
+/// offset is set from fmpy (5), and the count fmpy reads is the native one exactly in
+/// Co-Simulation and in Model Exchange (the crossings located by fmpy's CVode on the
+/// event indicator), the sine to the band of the other Model Exchange tests.
+#[test]
+fn when_counter_on_a_relation_as_fmi3_matches_native() {
+    let m = "tests/models/crossing_counter.mo";
+    let dir = scratch("fmi3-crossing-counter");
+    let fmu = export3(&dir, "crossings", m);
+    let xml = spindle_fmi::archive::read_entry(&fmu, "modelDescription.xml").unwrap();
+    let xml = String::from_utf8(xml).unwrap();
+    assert!(xml.contains(r#"<Int32 name="offset""#), "{xml}");
+    assert!(
+        xml.contains(r#"name="CrossingCounter.&apos;$event1&apos;""#),
+        "{xml}"
+    );
+    for (interface, rtol, extra) in [
+        ("Co-Simulation", "1e-8", &[][..]),
+        (
+            "Model Exchange",
+            "1e-10",
+            &["--model-exchange", "--rtol=1e-10"][..],
+        ),
+    ] {
+        let run = dir.join("fmpy.csv");
+        let mut args = vec!["offset=5"];
+        args.extend_from_slice(extra);
+        fmpy_run(&fmu, &run, &args);
+        let native = dir.join("native.csv");
+        spindle_ok(&[
+            "simulate",
+            &model(m),
+            "-p",
+            "offset=5",
+            "--rtol",
+            rtol,
+            "--out",
+            native.to_str().unwrap(),
+        ]);
+        let count = max_difference_relative_to_range(&run, &native, &["count"]);
+        let sine = max_difference_relative_to_range(&run, &native, &["s"]);
+        eprintln!(
+            "{m}: fmpy FMI 3.0 {interface} vs native: count {count:e}, sine {sine:e} of the range"
+        );
+        assert_eq!(count, 0.0, "{interface}: the count differs");
+        if interface == "Co-Simulation" {
+            assert_eq!(sine, 0.0, "{interface}: the sine differs");
+        } else {
+            assert!(sine < 1e-6, "{interface}: the sine differs by {sine:e}");
+        }
+        let (h, rows) = read_csv(&run);
+        let c = h.iter().position(|x| x == "count").unwrap();
+        // three upward crossings in 3 s (t = 0.08, 1.08, 2.08 s) plus the offset
+        assert_eq!(rows.last().unwrap()[c], 8.0, "{interface}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -285,3 +285,179 @@ fn fmi3_fmus_run_as_co_simulation_and_model_exchange_blocks() {
     assert!((me - -0.837_077_450_3).abs() < 1e-6, "x0(5) = {me}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The netlists of `tests/models/fmu_block3` with the StateSpace FMU beside them.
+fn fmu_block3_netlists(test: &str) -> PathBuf {
+    let dir = scratch(test);
+    let models = Path::new(WORKSPACE).join("tests/models/fmu_block3");
+    for e in std::fs::read_dir(models).unwrap() {
+        let p = e.unwrap().path();
+        std::fs::copy(&p, dir.join(p.file_name().unwrap())).unwrap();
+    }
+    std::fs::copy(reference3("StateSpace"), dir.join("StateSpace.fmu")).unwrap();
+    dir
+}
+
+/// The columns `y[1]`…`y[3]` of a result, row by row, with the time.
+fn outputs_y(csv: &Path) -> Vec<[f64; 4]> {
+    let (header, rows) = read_csv(csv);
+    let col = |c: &str| {
+        header
+            .iter()
+            .position(|h| h == c)
+            .unwrap_or_else(|| panic!("no {c} in {header:?}"))
+    };
+    let cols = [col("time"), col("y[1]"), col("y[2]"), col("y[3]")];
+    rows.iter().map(|r| cols.map(|c| r[c])).collect()
+}
+
+#[test]
+fn state_space_arrays_are_vector_ports_of_fmu_blocks() {
+    let dir = fmu_block3_netlists("import3-state-space-blocks");
+    // `check` lists the FMU's array variables as one port each, with its size.
+    let o = spindle_ok(&["check", dir.join("StateSpaceCs.mo").to_str().unwrap()]);
+    let listing = text(&o);
+    assert!(listing.contains("input u[3]"), "{listing}");
+    assert!(listing.contains("output y[3]"), "{listing}");
+    assert!(!listing.contains("u[1]"), "element ports in\n{listing}");
+    // and so does `doc` of the FMU, as the block it makes
+    let o = spindle_ok(&["doc", dir.join("StateSpace.fmu").to_str().unwrap()]);
+    let page = text(&o);
+    assert!(page.contains("inputs (1):\n  u[3] "), "{page}");
+    assert!(page.contains("outputs (1):\n  y[3] "), "{page}");
+
+    let input = dir.join("u.csv");
+    std::fs::write(&input, "time,u[1],u[2],u[3]\n0,0.5,-2,3\n1,0.5,-2,3\n").unwrap();
+    let fmu = reference3("StateSpace");
+    let fmu = fmu.to_str().unwrap();
+    for (netlist, interface, extra) in [
+        ("StateSpaceCs.mo", "cs", &[][..]),
+        ("StateSpaceMe.mo", "me", &["--rtol", "1e-8"][..]),
+    ] {
+        let block = dir.join(format!("block-{interface}.csv"));
+        spindle_ok(&[
+            "simulate",
+            dir.join(netlist).to_str().unwrap(),
+            "--out",
+            block.to_str().unwrap(),
+        ]);
+        let alone = dir.join(format!("alone-{interface}.csv"));
+        let mut args = vec![
+            "simulate",
+            fmu,
+            "--interface",
+            interface,
+            "--stop",
+            "1",
+            "--step",
+            "0.05",
+            "--input",
+            input.to_str().unwrap(),
+            "--out",
+            alone.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        spindle_ok(&args);
+        let (b, a) = (outputs_y(&block), outputs_y(&alone));
+        assert_eq!(b.len(), 21, "{netlist}");
+        // The same FMU calls (CS) or the same states integrated with the same settings
+        // (ME): the vector connections change nothing, bit for bit.
+        assert_eq!(b, a, "{netlist}: the block and simulate X.fmu differ");
+        // y = u·e^t (A = B = C = D = I, x0 = 0), to the FMU's and the integrator's error.
+        let last = b.last().unwrap();
+        let want = [0.5, -2.0, 3.0].map(|u| u * last[0].exp());
+        for (y, w) in last[1..].iter().zip(want) {
+            assert!(
+                (y - w).abs() < 1e-3 * w.abs(),
+                "{netlist}: y = {y}, u·e^t = {w}"
+            );
+        }
+    }
+
+    // A vector of two into the three-element input: the sizes, at the connection.
+    let bad = dir.join("StateSpaceSizes.mo");
+    let o = spindle(&["check", bad.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let err = text(&o);
+    assert!(
+        err.contains("`mux.y` (2 elements) to `ss.u` (3 elements)"),
+        "{err}"
+    );
+    assert!(err.contains("StateSpaceSizes.mo:11:3"), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Spindle's own FMI 3.0 export of a block with vector ports, imported: the rotor of
+/// `tests/models/rigid_rotor4_driven.mo` exported with its parameters and run as an
+/// `Fmi.ModelExchange` block in the same netlist (`fmu_block3/Rotor4Imported.mo`),
+/// its array input and outputs connected as vectors, matches the native rotor.
+#[test]
+fn an_exported_array_port_block_imported_as_fmi3_matches_the_native_block() {
+    let dir = fmu_block3_netlists("import3-rotor4");
+    let fmu = dir.join("Rotor4.fmu");
+    spindle_ok(&[
+        "export",
+        "--fmi",
+        "3",
+        "--block",
+        "Rotors.RigidRotor4",
+        "-p",
+        "e=2e-5",
+        "-p",
+        "y0=1e-4",
+        "-p",
+        "thetaY0=1e-3",
+        "-o",
+        fmu.to_str().unwrap(),
+    ]);
+    let imported = dir.join("imported.csv");
+    spindle_ok(&[
+        "simulate",
+        dir.join("Rotor4Imported.mo").to_str().unwrap(),
+        "--out",
+        imported.to_str().unwrap(),
+    ]);
+    let native = dir.join("native.csv");
+    spindle_ok(&[
+        "simulate",
+        &model("tests/models/rigid_rotor4_driven.mo"),
+        "--out",
+        native.to_str().unwrap(),
+    ]);
+    let (ih, irows) = read_csv(&imported);
+    let (nh, nrows) = read_csv(&native);
+    assert_eq!(irows.len(), nrows.len(), "same output grid");
+    let col = |h: &[String], c: &str| {
+        h.iter()
+            .position(|x| x == c)
+            .unwrap_or_else(|| panic!("no column {c} in {h:?}"))
+    };
+    let mut columns: Vec<String> = Vec::new();
+    for (port, n) in [
+        ("bearingPosition", 4),
+        ("sensorVelocity", 4),
+        ("cgAngle", 2),
+    ] {
+        columns.extend((1..=n).map(|i| format!("{port}[{i}]")));
+    }
+    columns.push("phi".into());
+    let mut worst: f64 = 0.0;
+    for c in &columns {
+        let (i, n) = (col(&ih, c), col(&nh, c));
+        let (lo, hi) = nrows.iter().fold((f64::MAX, f64::MIN), |(lo, hi), r| {
+            (lo.min(r[n]), hi.max(r[n]))
+        });
+        assert!(hi > lo, "{c} is constant: a useless comparison");
+        for (a, b) in irows.iter().zip(&nrows) {
+            assert_eq!(a[0], b[0], "same times");
+            worst = worst.max((a[i] - b[n]).abs() / (hi - lo));
+        }
+    }
+    eprintln!(
+        "Rotors.RigidRotor4 as an imported FMI 3.0 ME block vs native: {worst:e} of the range"
+    );
+    // The same equations on the same integrator at rtol 1e-6; the FMU's Jacobian is
+    // taken by finite differences, the native block's is exact.
+    assert!(worst < 1e-6, "imported vs native: {worst:e} of the range");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -157,6 +157,7 @@ pub fn model_view(m: &model::Model) -> ModelView {
         params: sys.parameters(),
         model_params: m.parameters.clone(),
         calculated: m.calculated.clone(),
+        integer_params: m.integer_parameters.clone(),
         states,
         state_nominals: sys.nominals()[..sys.state_count()].to_vec(),
         event_indicators: sys.root_count(),
@@ -300,6 +301,10 @@ fn override_expr(value: &ParamValue, unit: &str, shadowing: &[&str]) -> Result<S
             .filter(|n| !shadowing.contains(n))
             .ok_or_else(|| format!("a value in {u} cannot be written in the model language here; export the FMU with -p instead"))?;
         factors.push(format!("{name}^({e})"));
+    }
+    if factors.is_empty() {
+        // a dimensionless unit with a name (rad, sr): the number alone
+        return Ok(number);
     }
     Ok(format!("({number})*{}", factors.join("*")))
 }
@@ -613,6 +618,7 @@ impl Oscillator {
             params: vec![],
             model_params: vec![],
             calculated: Default::default(),
+            integer_params: Default::default(),
             states: vec![],
             state_nominals: vec![],
             event_indicators: 0,
@@ -703,6 +709,7 @@ impl Oscillator {
             ],
             model_params: vec![],
             calculated: Default::default(),
+            integer_params: Default::default(),
             states: vec![
                 (vi("mass.s", "m", "position state"), self.x0[0]),
                 (vi("mass.w", "m/s", "velocity state"), self.x0[1]),

@@ -14,8 +14,8 @@
 //! direction it moves in, so a restart on the surface (a hall edge snapped onto, a
 //! bounce) does not fire at once. Time events come from
 //! the blocks' next time event: evaluations up to it see its left limit, and at
-//! `fmi2NewDiscreteStates` on it the sampled subsystems step and the next one is
-//! announced.
+//! `fmi2NewDiscreteStates` on it the sampled subsystems step, the states blocks set
+//! themselves there jump, and the next one is announced.
 
 use spindle_components::System;
 use spindle_solver::DaeSystem;
@@ -253,6 +253,11 @@ impl MeModel {
                 .map_err(|e| format!("at t = {} s: {e}", self.t))?;
             self.next_time_event = self.system.next_time_event(te.max(self.t));
             self.system.set_time_event(self.next_time_event);
+            // states a block sets itself at the event (a `sample()` clause's discrete
+            // variables) jump, as in `spindle simulate`: the importer reads them anew
+            if self.system.states_set_at(self.t, &mut self.y) {
+                upd.states_changed = true;
+            }
             self.solved = false;
             upd.log.push(format!("time event at t = {} s", self.t));
         }
