@@ -226,7 +226,9 @@ impl Lowerer<'_> {
         if self.steps > MAX_STEPS {
             return Err(self.sm.diag(
                 span,
-                format!("more than {MAX_STEPS} statements and loop iterations run (an endless loop?)"),
+                format!(
+                    "more than {MAX_STEPS} statements and loop iterations run (an endless loop?)"
+                ),
                 None,
             ));
         }

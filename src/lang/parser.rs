@@ -808,7 +808,9 @@ impl Parser<'_> {
         let mut name = first.to_string();
         let mut k = 1;
         while self.peek_at(k) == &Tok::Dot {
-            let Tok::Ident(part) = self.peek_at(k + 1) else { break };
+            let Tok::Ident(part) = self.peek_at(k + 1) else {
+                break;
+            };
             name.push('.');
             name.push_str(part);
             k += 2;
