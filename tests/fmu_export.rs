@@ -218,6 +218,29 @@ fn export_refuses_bad_requests_with_a_reason() {
 }
 
 #[test]
+fn a_model_in_equations_passes_export_check_with_its_parameter_set_by_its_own_name() {
+    // The compiled block's copy of `mu` is computed from the model's `mu`: it is a
+    // calculated parameter, and only `mu` is set.
+    let dir = scratch("export-check-equations");
+    let vdp = model("models/van_der_pol.mo");
+    let out = dir.join("vdp.fmu");
+    let o = spindle_ok(&["export", &vdp, "-o", out.to_str().unwrap(), "--check"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("passed"), "{err}");
+    let d = description(&out);
+    let kind = |name: &str| {
+        d.variables
+            .iter()
+            .find(|v| v.name == name)
+            .map(|v| v.causality)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+    };
+    assert_eq!(kind("mu"), Causality::Parameter);
+    assert_eq!(kind("VanDerPol.mu"), Causality::CalculatedParameter);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn export_check_round_trips_every_settable_parameter_and_refuses_a_broken_fmu() {
     let dir = scratch("export-check");
     let rig = model("tests/models/fmu_test_rig.mo");

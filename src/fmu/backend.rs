@@ -123,6 +123,17 @@ pub struct SpindleBackend {
 /// The view of a loaded model.
 pub fn model_view(m: &model::Model) -> ModelView {
     let sys = &m.system;
+    // A parameter of a block that cannot be rebuilt with a new value (a model written
+    // in equations compiles its own copy of the model's parameters) is computed from
+    // the model's parameters, never set on its own.
+    let params = sys.parameters();
+    let mut calculated = m.calculated.clone();
+    calculated.extend(
+        params
+            .iter()
+            .filter(|p| !p.settable)
+            .map(|p| p.path.clone()),
+    );
     let inputs: Vec<(VariableInfo, f64)> = sys
         .inputs()
         .iter()
@@ -154,9 +165,9 @@ pub fn model_view(m: &model::Model) -> ModelView {
         description: m.description.clone(),
         inputs,
         outputs: sys.outputs().to_vec(),
-        params: sys.parameters(),
+        params,
         model_params: m.parameters.clone(),
-        calculated: m.calculated.clone(),
+        calculated,
         integer_params: m.integer_parameters.clone(),
         states,
         state_nominals: sys.nominals()[..sys.state_count()].to_vec(),
@@ -663,6 +674,7 @@ impl Oscillator {
             unit: u.into(),
             description: d.into(),
             tunable: t,
+            settable: true,
         };
         self.view = ModelView {
             name: "Oscillator".into(),

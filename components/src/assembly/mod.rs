@@ -132,6 +132,10 @@ pub struct ParamInfo {
     pub unit: String,
     pub description: String,
     pub tunable: bool,
+    /// The block can be rebuilt with a new value ([`System::set_parameter`]): a
+    /// library block. Other blocks (compiled equations, FMUs) take their values from
+    /// the model that made them.
+    pub settable: bool,
 }
 
 /// A named scalar variable of the built system (state, block output, top-level input

@@ -19,6 +19,7 @@ impl System {
                     unit: spec.map_or(String::new(), |s| s.unit.to_string()),
                     description: spec.map_or(String::new(), |s| s.description.to_string()),
                     tunable: spec.is_some_and(|s| s.tunable),
+                    settable: inst.lib.is_some(),
                 });
             }
         }
