@@ -245,7 +245,12 @@ pub(super) fn call(
         _ => Err(sm.diag(
             fspan,
             format!("unknown function `{name}`"),
-            did_you_mean(name, FUNCTIONS.iter().copied()),
+            did_you_mean(name, FUNCTIONS.iter().copied()).or_else(|| {
+                Some(
+                    "user `function`s are computed in equations and algorithms, not in parameter values (yet)"
+                        .into(),
+                )
+            }),
         )),
     }
 }
