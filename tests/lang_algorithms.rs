@@ -327,3 +327,15 @@ end Top;
         );
     }
 }
+
+#[test]
+fn an_initial_algorithm_sets_the_start_from_its_statements_in_order() {
+    // x(0) = 3·a = 6, then x' = −x: x = 6 e^(−t); y = 2x throughout.
+    let src = "model Init\n  parameter Real a = 2;\n  Real x;\n  output Real y;\ninitial algorithm\n  x := a;\n  x := 3*x;\nequation\n  der(x) = -x;\nalgorithm\n  y := 2*x;\nend Init;\n";
+    let ts = run(src, 1.0, 0.1, &["Init.x", "y"]);
+    for (i, &t) in ts.time.iter().enumerate() {
+        let x = 6.0 * (-t).exp();
+        assert!((ts.columns[0][i] - x).abs() < 1e-7, "x at {t}");
+        assert!((ts.columns[1][i] - 2.0 * ts.columns[0][i]).abs() < 1e-12, "y at {t}");
+    }
+}
