@@ -336,6 +336,9 @@ fn an_initial_algorithm_sets_the_start_from_its_statements_in_order() {
     for (i, &t) in ts.time.iter().enumerate() {
         let x = 6.0 * (-t).exp();
         assert!((ts.columns[0][i] - x).abs() < 1e-7, "x at {t}");
-        assert!((ts.columns[1][i] - 2.0 * ts.columns[0][i]).abs() < 1e-12, "y at {t}");
+        assert!(
+            (ts.columns[1][i] - 2.0 * ts.columns[0][i]).abs() < 1e-12,
+            "y at {t}"
+        );
     }
 }
