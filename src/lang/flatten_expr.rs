@@ -55,7 +55,7 @@ pub(super) fn binary(op: FBin, a: flat::Expr, b: flat::Expr) -> flat::Expr {
 
 /// The built-in functions of one argument or two that map to the IR's, and whether the
 /// result keeps the argument's dimension.
-fn function(name: &str) -> Option<(Function, usize)> {
+pub(super) fn function(name: &str) -> Option<(Function, usize)> {
     Some(match name {
         "sin" => (Function::Sin, 1),
         "cos" => (Function::Cos, 1),
@@ -86,7 +86,7 @@ fn function(name: &str) -> Option<(Function, usize)> {
 }
 
 /// The built-in operators of equations, with the number of arguments they take.
-const OPERATORS: &[(&str, usize)] = &[
+pub(super) const OPERATORS: &[(&str, usize)] = &[
     ("der", 1),
     ("pre", 1),
     ("edge", 1),
@@ -98,7 +98,7 @@ const OPERATORS: &[(&str, usize)] = &[
 ];
 
 impl Lowerer<'_> {
-    fn err(&self, e: &Expr, msg: impl Into<String>, help: Option<String>) -> Diagnostic {
+    pub(super) fn err(&self, e: &Expr, msg: impl Into<String>, help: Option<String>) -> Diagnostic {
         self.sm.diag(e.span, msg, help)
     }
 
@@ -378,48 +378,6 @@ impl Lowerer<'_> {
             }
             (false, _) => Err(self.err(e, format!("`{}` is a scalar", whole.name), None)),
             (true, _) => Err(self.err(e, format!("`{}` takes one subscript", whole.name), None)),
-        }
-    }
-
-    /// The elements of a function's variable that `subs` select (none: all).
-    fn select_local(&mut self, e: &Expr, name: &str, whole: Lowered, subs: &[Expr]) -> LResult {
-        match (whole.shape.len(), subs) {
-            (_, []) => Ok(whole),
-            (1, [i]) => {
-                let k = self.index_value(i)?;
-                match whole.items.get(k.wrapping_sub(1)) {
-                    Some(x) => Ok(Lowered::scalar(x.clone(), whole.dim)),
-                    None => Err(self.err(
-                        i,
-                        format!(
-                            "index {k} is out of range for `{name}` (1..{})",
-                            whole.items.len()
-                        ),
-                        None,
-                    )),
-                }
-            }
-            (2, [i, j]) => {
-                let (r, c) = (self.index_value(i)?, self.index_value(j)?);
-                let cols = whole.shape[1];
-                if r == 0 || c == 0 || r > whole.shape[0] || c > cols {
-                    return Err(self.err(
-                        e,
-                        format!("index ({r}, {c}) is out of range for `{name}`"),
-                        None,
-                    ));
-                }
-                Ok(Lowered::scalar(
-                    whole.items[(r - 1) * cols + c - 1].clone(),
-                    whole.dim,
-                ))
-            }
-            (0, _) => Err(self.err(e, format!("`{name}` is a scalar"), None)),
-            _ => Err(self.err(
-                e,
-                format!("`{name}` takes {} subscript(s)", whole.shape.len()),
-                None,
-            )),
         }
     }
 

@@ -59,48 +59,14 @@ impl Elaborator<'_> {
     }
 }
 
-/// Names the language itself defines as functions or operators.
+/// Names the language itself defines as functions or operators (the tables the
+/// expression lowering uses).
 fn is_builtin(name: &str) -> bool {
-    matches!(
-        name,
-        "der"
-            | "pre"
-            | "edge"
-            | "change"
-            | "initial"
-            | "noEvent"
-            | "smooth"
-            | "sample"
-            | "sum"
-            | "size"
-            | "reinit"
-            | "assert"
-            | "terminate"
-            | "sin"
-            | "cos"
-            | "tan"
-            | "asin"
-            | "acos"
-            | "atan"
-            | "atan2"
-            | "sinh"
-            | "cosh"
-            | "tanh"
-            | "exp"
-            | "log"
-            | "log10"
-            | "sqrt"
-            | "abs"
-            | "sign"
-            | "min"
-            | "max"
-            | "floor"
-            | "ceil"
-            | "integer"
-            | "mod"
-            | "rem"
-            | "div"
-    )
+    super::flatten_expr::OPERATORS
+        .iter()
+        .any(|(n, _)| *n == name)
+        || super::flatten_expr::function(name).is_some()
+        || matches!(name, "sum" | "size" | "reinit" | "assert" | "terminate")
 }
 
 /// Every name called in `def`'s declarations, equations and algorithms.
@@ -607,6 +573,54 @@ impl Lowerer<'_> {
                 None,
             )
         }))
+    }
+
+    /// The elements of a function's variable that `subs` select (none: all).
+    pub(super) fn select_local(
+        &mut self,
+        e: &Expr,
+        name: &str,
+        whole: Lowered,
+        subs: &[Expr],
+    ) -> Result<Lowered, Diagnostic> {
+        match (whole.shape.len(), subs) {
+            (_, []) => Ok(whole),
+            (1, [i]) => {
+                let k = self.index_value(i)?;
+                match whole.items.get(k.wrapping_sub(1)) {
+                    Some(x) => Ok(Lowered::scalar(x.clone(), whole.dim)),
+                    None => Err(self.err(
+                        i,
+                        format!(
+                            "index {k} is out of range for `{name}` (1..{})",
+                            whole.items.len()
+                        ),
+                        None,
+                    )),
+                }
+            }
+            (2, [i, j]) => {
+                let (r, c) = (self.index_value(i)?, self.index_value(j)?);
+                let cols = whole.shape[1];
+                if r == 0 || c == 0 || r > whole.shape[0] || c > cols {
+                    return Err(self.err(
+                        e,
+                        format!("index ({r}, {c}) is out of range for `{name}`"),
+                        None,
+                    ));
+                }
+                Ok(Lowered::scalar(
+                    whole.items[(r - 1) * cols + c - 1].clone(),
+                    whole.dim,
+                ))
+            }
+            (0, _) => Err(self.err(e, format!("`{name}` is a scalar"), None)),
+            _ => Err(self.err(
+                e,
+                format!("`{name}` takes {} subscript(s)", whole.shape.len()),
+                None,
+            )),
+        }
     }
 
     /// Whether `name` is a variable of the function being run.
